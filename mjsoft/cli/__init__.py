@@ -1,0 +1,46 @@
+"""The `mjsoft` command: a thin layer of subcommands over the library.
+
+Each subcommand lives in its own module with `register(subparsers)` (adds its parser and sets
+`func`); add a module name to COMMANDS to add a command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from mjsoft import __version__
+from mjsoft.errors import USER_ERRORS
+
+COMMANDS = ["demo", "build", "spec"]
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="mjsoft",
+        description="MuJoCo testbed for soft, tapered, staged robot arms working underwater.",
+        epilog="Run `mjsoft COMMAND --help` for the options of each command. Reference arms are named "
+               "by their file in models/ (e.g. 80-65-50) or given as a path to a spec TOML.")
+    parser.add_argument("--version", action="version", version=f"mjsoft {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name in COMMANDS:
+        importlib.import_module(f"mjsoft.cli.{name}").register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = make_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except USER_ERRORS as exc:
+        print(f"mjsoft {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"mjsoft {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

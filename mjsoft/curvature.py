@@ -1,0 +1,103 @@
+"""Curvature and arc length of a segment from its plate positions, as motion capture sees them.
+
+The fit is Pratt's algebraic circle fit (A (x^2 + y^2) + B x + C y + D = 0 with
+B^2 + C^2 - 4 A D = 1), evaluated so that a straight segment gives zero curvature instead of
+an infinite radius: nothing blows up near zero curvature. Spatial segments are first
+projected onto their best-fit plane. Everything is vectorized over leading batch dimensions.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_NEWTON_STEPS = 12
+
+
+def circle_curvature_2d(points: np.ndarray) -> np.ndarray:
+    """Unsigned curvature of the best-fit (Pratt) circle through 2D points (..., n, 2), n >= 3.
+
+    Chernov's formulation: Newton's method on the characteristic polynomial of the Pratt
+    eigenproblem, started from 0 (which converges to the smallest root), then
+    kappa = 2 |det| / sqrt(|N|^2 + 4 det^2 (Mz + 2x)), the reciprocal of the fitted radius
+    written so that collinear points (det -> 0) give kappa -> 0.
+    """
+    pts = np.asarray(points, dtype=float)
+    centred = pts - pts.mean(axis=-2, keepdims=True)
+    scale = np.sqrt(np.mean(np.sum(centred**2, axis=-1), axis=-1))
+    scale = np.where(scale > 0, scale, 1.0)
+    q = centred / scale[..., None, None]  # unit RMS radius: the polynomial is well scaled
+    z = np.concatenate([q, np.sum(q * q, axis=-1, keepdims=True)], axis=-1)
+    m = np.einsum("...ni,...nj->...ij", z, z) / pts.shape[-2]
+    if m.ndim == 2:  # one fit: scalar arithmetic is several times faster than numpy on 0-d arrays
+        return _pratt_curvature(*(float(v) for v in (m[0, 0], m[1, 1], m[0, 1], m[0, 2], m[1, 2], m[2, 2]))) / scale
+    return _pratt_curvature(m[..., 0, 0], m[..., 1, 1], m[..., 0, 1], m[..., 0, 2], m[..., 1, 2], m[..., 2, 2]) / scale
+
+
+def _nonzero(value):
+    return np.where(value != 0, value, 1.0) if isinstance(value, np.ndarray) else (value if value != 0 else 1.0)
+
+
+def _pratt_curvature(mxx, myy, mxy, mxz, myz, mzz):
+    """Curvature of the Pratt circle from centred moments; floats or arrays alike."""
+    mz = mxx + myy
+    cov = mxx * myy - mxy * mxy
+    a2 = 4.0 * cov - 3.0 * mz * mz - mzz
+    a1 = mzz * mz + 4.0 * cov * mz - mxz * mxz - myz * myz - mz * mz * mz
+    a0 = mxz * mxz * myy + myz * myz * mxx - mzz * cov - 2.0 * mxz * myz * mxy + mz * mz * cov
+    root = 0.0 * mz
+    for _ in range(_NEWTON_STEPS):
+        value = a0 + root * (a1 + root * (a2 + 4.0 * root * root))
+        slope = a1 + root * (2.0 * a2 + 16.0 * root * root)
+        root = root - value / _nonzero(slope)
+    det = root * root - root * mz + cov
+    nx = mxz * (myy - root) - myz * mxy
+    ny = myz * (mxx - root) - mxz * mxy
+    denom = nx * nx + ny * ny + 4.0 * det * det * (mz + 2.0 * root)
+    return 2.0 * abs(det) / _nonzero(denom) ** 0.5
+
+
+def arc_length(points: np.ndarray, curvature: np.ndarray) -> np.ndarray:
+    """Length along the fitted arc through ordered points (..., n, d): sum of chord-to-arc terms."""
+    pts = np.asarray(points, dtype=float)
+    chords = np.linalg.norm(np.diff(pts, axis=-2), axis=-1)
+    half = np.clip(0.5 * np.asarray(curvature)[..., None] * chords, 0.0, 1.0)
+    # 2 asin(k c / 2) / k, written as c * asin(x) / x so that k -> 0 gives the chord.
+    ratio = np.where(half > 1e-8, np.arcsin(half) / np.where(half > 1e-8, half, 1.0), 1.0 + half**2 / 6.0)
+    return np.sum(chords * ratio, axis=-1)
+
+
+def planar_curvature(points_local: np.ndarray) -> np.ndarray:
+    """Signed curvature of a planar segment from plate centres in its base plate frame (..., n, 3).
+
+    The bending plane is the frame's x-z plane; positive curvature bends towards +x
+    (towards actuator 0), matching a positive bending-joint angle about y.
+    """
+    pts = np.asarray(points_local)
+    kappa = circle_curvature_2d(pts[..., [0, 2]])
+    # The frame's z is the segment's starting tangent, so an arc bending towards +x (by less than
+    # a full turn) ends on the +x side: the chord's x component carries the sign.
+    chord_x = pts[..., -1, 0] - pts[..., 0, 0]
+    return np.where(chord_x >= 0, kappa, -kappa)
+
+
+def spatial_curvature(points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Curvature (>= 0) and bending-plane angle phi of a spatial segment, points in its base plate frame.
+
+    phi is the direction, about the frame's z axis from +x, in which the segment bends (the
+    side its centre of curvature lies on); it is 0 for a straight segment.
+    """
+    pts = np.asarray(points_local, dtype=float)
+    centred = pts - pts.mean(axis=-2, keepdims=True)
+    _, _, vt = np.linalg.svd(centred)
+    normal = vt[..., 2, :]
+    # In-plane axes: u along the chord, w = normal x u.
+    chord = pts[..., -1, :] - pts[..., 0, :]
+    u = chord / np.maximum(np.linalg.norm(chord, axis=-1, keepdims=True), 1e-15)
+    w = np.cross(normal, u)
+    coords = np.stack([np.einsum("...ni,...i->...n", centred, u), np.einsum("...ni,...i->...n", centred, w)], -1)
+    kappa = circle_curvature_2d(coords)
+    # A constant-curvature arc leaving along z ends tilted towards its bending direction, so the
+    # chord's x-y direction in the base frame is phi.
+    phi = np.arctan2(chord[..., 1], chord[..., 0])
+    phi = np.where(kappa > 1e-9, np.mod(phi, 2 * np.pi), 0.0)
+    return kappa, phi

@@ -1,0 +1,64 @@
+"""Protobuf message types of mjsoft's own log channels.
+
+Built at import time from a FileDescriptorProto (no protoc step), and registered in MCAP with
+their full descriptor set, so any MCAP viewer can decode and plot them. The standard scene and
+pose channels use Foxglove's published schemas (foxglove_schemas_protobuf).
+"""
+
+from __future__ import annotations
+
+from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
+
+PACKAGE = "mjsoft.v1"
+
+_DOUBLE = descriptor_pb2.FieldDescriptorProto.TYPE_DOUBLE
+_INT = descriptor_pb2.FieldDescriptorProto.TYPE_INT64
+_STRING = descriptor_pb2.FieldDescriptorProto.TYPE_STRING
+_MESSAGE = descriptor_pb2.FieldDescriptorProto.TYPE_MESSAGE
+_ONE = descriptor_pb2.FieldDescriptorProto.LABEL_OPTIONAL
+_MANY = descriptor_pb2.FieldDescriptorProto.LABEL_REPEATED
+
+# name -> [(field, type, repeated, message type name)]; field numbers follow the order.
+# Append new fields at the end only: numbers are the wire format of every log already written.
+_MESSAGES = {
+    "Vector3": [("x", _DOUBLE, False), ("y", _DOUBLE, False), ("z", _DOUBLE, False)],
+    # Gauge pressures of every actuator in model order (Pa).
+    "Pressures": [("time", _DOUBLE, False), ("pressure", _DOUBLE, True)],
+    # Length of every actuator (pressure tendon) in model order (m).
+    "TendonLengths": [("time", _DOUBLE, False), ("length", _DOUBLE, True)],
+    # Per segment: fitted curvature (1/m), arc length (m), bending-plane angle (rad).
+    "Segments": [("time", _DOUBLE, False), ("curvature", _DOUBLE, True), ("arc_length", _DOUBLE, True),
+                 ("bending_plane", _DOUBLE, True)],
+    # Force (N) and torque (N m) of the arm on its mount, world axes, about the mount point.
+    "Wrench": [("time", _DOUBLE, False), ("force", "Vector3", False), ("torque", "Vector3", False)],
+    # Everything needed to restart the simulation at this instant (mj_getState, integration state)
+    # and the controls applied from it.
+    "MjState": [("time", _DOUBLE, False), ("qpos", _DOUBLE, True), ("qvel", _DOUBLE, True),
+                ("act", _DOUBLE, True), ("ctrl", _DOUBLE, True), ("step", _INT, False)],
+}
+
+
+def _build():
+    fdp = descriptor_pb2.FileDescriptorProto(name="mjsoft/v1/log.proto", package=PACKAGE, syntax="proto3")
+    for name, spec in _MESSAGES.items():
+        msg = fdp.message_type.add(name=name)
+        for number, (fname, ftype, repeated) in enumerate(spec, start=1):
+            field = msg.field.add(name=fname, number=number, label=_MANY if repeated else _ONE)
+            if isinstance(ftype, str):
+                field.type = _MESSAGE
+                field.type_name = f".{PACKAGE}.{ftype}"
+            else:
+                field.type = ftype
+    pool = descriptor_pool.DescriptorPool()
+    pool.Add(fdp)
+    return {name: message_factory.GetMessageClass(pool.FindMessageTypeByName(f"{PACKAGE}.{name}"))
+            for name in _MESSAGES}
+
+
+_CLASSES = _build()
+Vector3 = _CLASSES["Vector3"]
+Pressures = _CLASSES["Pressures"]
+TendonLengths = _CLASSES["TendonLengths"]
+Segments = _CLASSES["Segments"]
+Wrench = _CLASSES["Wrench"]
+MjState = _CLASSES["MjState"]

@@ -1,0 +1,287 @@
+"""The one place that turns an ArmSpec into MuJoCo (through mujoco.MjSpec).
+
+What each element stands for:
+- plate -> body; neighbouring plates joined by an axial slide and one (planar) or two (spatial)
+  bending hinges at the middle of their interval, so a segment bends and shortens;
+- actuator -> a spatial tendon through its segment's plate sites (the "pressure tendon") driven
+  by a `general` actuator: force = gain(length) * pressure, the spec's affine characterization,
+  with a first-order lag (dyntype filterexact: the activation is the actual pressure);
+- the elastomer's passive force -> one short spring tendon per actuator and plate interval,
+  so every interval has its own stiffness (a single spring over the whole segment would leave
+  zig-zag modes with no stiffness at all);
+- the elastomer body of the spatial arm -> joint stiffness (EI/d, EA/d);
+- water -> MuJoCo's ellipsoid fluid model on every geom, plus buoyancy as body gravcomp
+  (rho_medium * displaced volume / mass; the fluid model has no buoyancy of its own);
+- the base -> a free body held to the world by a weld, so that the weld's constraint force is
+  the full base wrench, fluid and buoyancy included (a force sensor reads cfrc_int, which
+  leaves them out).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from mjsoft.layout import BodyLayout, actuator_xy, arm_layout, body_name
+from mjsoft.spec import ArmSpec
+
+GRAVITY = 9.80665  # m/s^2, standard gravity
+
+# Arm geoms are contype 2 / conaffinity 1: they never collide with each other, and collide with
+# anything a task adds with the default contype 1 / conaffinity 1.
+ARM_CONTYPE, ARM_CONAFFINITY = 2, 1
+
+INTEGRATORS = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "discrete": mujoco.mjtIntegrator.mjINT_DISCRETE,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+
+ACTUATOR_RGBA = [(0.85, 0.25, 0.2, 1.0), (0.2, 0.4, 0.85, 1.0), (0.25, 0.7, 0.3, 1.0)]
+PLATE_RGBA = (0.75, 0.75, 0.72, 1.0)
+DEAD_RGBA = (0.45, 0.45, 0.45, 1.0)
+BODY_RGBA = (0.9, 0.8, 0.6, 0.6)
+
+
+# --- names: every other module finds elements through these --------------------------------
+
+
+def joint_names(segment: int, index: int, layout: str) -> list[str]:
+    stem = f"s{segment}_j{index}"
+    if layout == "planar":
+        return [f"{stem}_axial", f"{stem}_bend"]
+    return [f"{stem}_axial", f"{stem}_bend_x", f"{stem}_bend_y"]
+
+
+def site_name(segment: int, plate: int, actuator: int | None = None) -> str:
+    """Marker site at the plate centre, or the actuator's routing site on that plate."""
+    base = f"s{segment}_p{plate}"
+    return base if actuator is None else f"{base}_a{actuator}"
+
+
+def pressure_tendon_name(segment: int, actuator: int) -> str:
+    return f"s{segment}_a{actuator}"
+
+
+def piece_tendon_name(segment: int, actuator: int, interval: int) -> str:
+    return f"s{segment}_a{actuator}_e{interval}"
+
+
+def actuator_name(segment: int, actuator: int) -> str:
+    return f"s{segment}_a{actuator}"
+
+
+BASE_BODY = body_name(0, 0)
+BASE_JOINT = "base"
+BASE_WELD = "base_weld"
+# Inertia (kg on the translations, kg m^2 on the rotations) given to the free base joint: it
+# stands for the mount and carriage. Heavy and weightless, it keeps the weld's give (which
+# grows with the time step) far below a micrometre, and the base wrench stays exact because
+# the sensor reading adds the mount's inertial term back (see ArmSim.base_wrench).
+BASE_ARMATURE = 1000.0
+TIP_SITE = "tip"
+
+
+def pointing_quat(pointing: str) -> list[float]:
+    """World orientation of the arm frame: 'down' turns the arm's +z onto world -z (about x)."""
+    return [0.0, 1.0, 0.0, 0.0] if pointing == "down" else [1.0, 0.0, 0.0, 0.0]
+
+
+def gain_parameters(segment_spec, rest_length: float) -> list[float]:
+    """gainprm of the affine pressure gain: F = (g0 + g1 * l) * P, with the spec's characterization.
+
+    F = sign * A * (1 - sign * e / e0) * P and e = l / l0 - 1, so
+    g0 = sign * A * (1 + sign / e0) and g1 = -A / (e0 * l0).
+    """
+    act = segment_spec.actuator
+    a, e0, sign = act.effective_area, act.zero_force_strain, act.sign
+    return [sign * a * (1.0 + sign / e0), -a / (e0 * rest_length), 0.0]
+
+
+# --- building -----------------------------------------------------------------------------------
+
+
+def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
+    """Build the MjSpec of an arm: bodies, joints, tendons, actuators, options."""
+    m = mujoco.MjSpec()
+    m.modelname = spec.name
+    m.compiler.degree = False
+    _set_options(m, spec)
+    _add_visual_world(m, spec)
+
+    layouts = arm_layout(spec)
+    mjbodies = {}
+    parent, parent_z = m.worldbody, None
+    for lay in layouts:
+        if parent_z is None:
+            body = parent.add_body(name=lay.name, pos=list(spec.base.position), quat=pointing_quat(spec.base.pointing))
+            base_joint = body.add_freejoint(name=BASE_JOINT)
+            base_joint.armature = BASE_ARMATURE
+        else:
+            body = parent.add_body(name=lay.name, pos=[0.0, 0.0, lay.origin_z - parent_z])
+            _add_joints(body, spec, lay)
+        _set_inertial(body, lay, spec)
+        _add_geoms_and_sites(body, spec, lay)
+        mjbodies[lay.name] = body
+        parent, parent_z = body, lay.origin_z
+
+    last = layouts[-1]
+    parent.add_site(name=TIP_SITE, pos=[0.0, 0.0, spec.rest_length - last.origin_z], size=[0.004, 0, 0],
+                    rgba=[1, 0.8, 0, 1])
+    _add_tendons_and_actuators(m, spec)
+    weld = m.add_equality(name=BASE_WELD, type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
+                          name1=BASE_BODY, name2="world",
+                          solref=[max(0.005, 2.0 * spec.simulation.timestep), 1.0])
+    # Anchor at the mount point (body2 = world coordinates); zero relative quaternion means "the
+    # pose at qpos0"; torquescale 1 m weighs rotation and translation alike.
+    weld.data[:] = 0.0
+    weld.data[0:3] = list(spec.base.position)
+    weld.data[10] = 1.0
+    return m
+
+
+def arm_model(spec: ArmSpec) -> mujoco.MjModel:
+    return arm_mjspec(spec).compile()
+
+
+def arm_mjcf(spec: ArmSpec) -> str:
+    """The MJCF text of an arm, loadable by mujoco.MjModel.from_xml_string."""
+    m = arm_mjspec(spec)
+    m.compile()
+    return m.to_xml()
+
+
+def _set_options(m: mujoco.MjSpec, spec: ArmSpec) -> None:
+    opt = m.option
+    opt.timestep = spec.simulation.timestep
+    opt.integrator = INTEGRATORS[spec.simulation.integrator]
+    opt.gravity = [0.0, 0.0, -GRAVITY] if spec.gravity else [0.0, 0.0, 0.0]
+    opt.density = spec.medium.density
+    opt.viscosity = spec.medium.viscosity
+    opt.wind = list(spec.medium.current)
+    # The arm never touches itself; a task that adds objects turns contact back on.
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # nv stays small (tens of dofs): the dense path is the faster one and keeps results identical
+    # whatever the machine picks for "auto".
+    opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+
+
+def _add_visual_world(m: mujoco.MjSpec, spec: ArmSpec) -> None:
+    pos = np.array(spec.base.position)
+    m.worldbody.add_light(name="key", pos=[0.6, -0.8, pos[2] + 0.8], dir=[-0.5, 0.7, -0.8], diffuse=[0.7, 0.7, 0.7])
+    mount_dir = 1.0 if spec.base.pointing == "down" else -1.0
+    m.worldbody.add_geom(name="mount", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.06, 0.03, 0.01],
+                         pos=list(pos + [0, 0, mount_dir * 0.012]), rgba=[0.3, 0.3, 0.35, 1],
+                         contype=0, conaffinity=0)
+    length = spec.rest_length
+    centre = pos - [0, 0, mount_dir * length / 2]
+    m.worldbody.add_camera(name="side", pos=list(centre + [0, -2.2 * length - 0.3, 0]),
+                           xyaxes=[1, 0, 0, 0, 0, 1], fovy=45)
+
+
+def _add_joints(body, spec: ArmSpec, lay: BodyLayout) -> None:
+    seg_index = lay.segment
+    seg = spec.segments[seg_index]
+    index = lay.stations[0].plate  # interval between plates index-1 and index
+    names = joint_names(seg_index, index, seg.layout)
+    d = seg.plate_spacing
+    xy = actuator_xy(seg)
+    # The actuators' viscous damping sits on the joints rather than on the spring tendons: joint
+    # damping is integrated implicitly even by Euler, tendon damping is not, and explicit damping
+    # of these light plates limits the time step to well under a millisecond. For the interval's
+    # pieces (damping c each at (x_k, y_k)) the equivalent joint damping is c * n on the slide
+    # and c * sum(y_k^2), c * sum(x_k^2) on the hinges about x and y.
+    c = seg.actuator.passive_stiffness / d * seg.actuator.damping_time
+    damp_axial = c * len(xy)
+    damp_bend_x, damp_bend_y = c * float(np.sum(xy[:, 1] ** 2)), c * float(np.sum(xy[:, 0] ** 2))
+    stiff_axial = stiff_bend = 0.0
+    if seg.body is not None:
+        stiff_axial = seg.body.axial_stiffness / d
+        stiff_bend = seg.body.bending_stiffness / d
+        damp_axial += stiff_axial * seg.body.damping_time
+        damp_bend_x += stiff_bend * seg.body.damping_time
+        damp_bend_y += stiff_bend * seg.body.damping_time
+    body.add_joint(name=names[0], type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1],
+                   stiffness=stiff_axial, damping=damp_axial)
+    if seg.layout == "planar":
+        bends = [([0, 1, 0], damp_bend_y)]
+    else:
+        bends = [([1, 0, 0], damp_bend_x), ([0, 1, 0], damp_bend_y)]
+    for name, (axis, damping) in zip(names[1:], bends):
+        body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis,
+                       stiffness=stiff_bend, damping=damping)
+
+
+def _set_inertial(body, lay: BodyLayout, spec: ArmSpec) -> None:
+    mass = lay.mass
+    if mass <= 0:
+        raise ValueError(f"body {lay.name}: has no mass; give its plate or actuator a density")
+    com = lay.com()
+    inertia = lay.inertia_about_com()
+    body.explicitinertial = True
+    body.mass = mass
+    body.ipos = list(com - [0, 0, lay.origin_z])
+    body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
+    # Buoyancy: the medium pushes up with rho * V * g. gravcomp = rho V / m cancels that share of
+    # gravity at the body COM (buoyancy acts at the centre of volume, which coincides with the COM
+    # here to within the plates' offset from the tubes; the difference is neglected).
+    if spec.gravity:
+        body.gravcomp = spec.medium.density * lay.volume / mass
+
+
+def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
+    def rel(z):
+        return z - lay.origin_z
+
+    common = dict(contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, mass=0.0, density=0.0)
+    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "dead": DEAD_RGBA}
+    for comp in lay.components:
+        if comp.shape == "none":
+            continue
+        rgba = ACTUATOR_RGBA[comp.actuator % len(ACTUATOR_RGBA)] if comp.kind == "tube" else colours[comp.kind]
+        pos = [comp.com[0], comp.com[1], rel(comp.com[2])]
+        if comp.shape == "box":
+            size = [v / 2 for v in comp.size]
+            geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=size, pos=pos, rgba=rgba, **common)
+        else:
+            radius, length = comp.size
+            geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, length / 2, 0], pos=pos,
+                                 rgba=rgba, **common)
+        geom.fluid_ellipsoid = 1.0  # fluidshape="ellipsoid" with the default coefficients
+
+    for st in lay.stations:
+        seg = spec.segments[st.segment]
+        body.add_site(name=site_name(st.segment, st.plate), pos=[0, 0, rel(st.z)], size=[0.003, 0, 0],
+                      rgba=[1, 1, 1, 1])
+        for k, (x, y) in enumerate(actuator_xy(seg)):
+            body.add_site(name=site_name(st.segment, st.plate, k), pos=[x, y, rel(st.z)], size=[0.002, 0, 0],
+                          rgba=ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)])
+
+
+def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:
+    for i, seg in enumerate(spec.segments):
+        act = seg.actuator
+        d = seg.plate_spacing
+        for k in range(seg.n_actuators):
+            rgba = ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)]
+            tendon = m.add_tendon(name=pressure_tendon_name(i, k), width=0.0015, rgba=list(rgba))
+            for j in range(seg.plates):
+                tendon.wrap_site(site_name(i, j, k))
+            piece_stiffness = act.passive_stiffness / d
+            for j in range(seg.plates - 1):
+                piece = m.add_tendon(name=piece_tendon_name(i, k, j), stiffness=piece_stiffness,
+                                     springlength=[d, d], width=0.0005, rgba=[0, 0, 0, 0])
+                piece.wrap_site(site_name(i, j, k))
+                piece.wrap_site(site_name(i, j + 1, k))
+            actuator = m.add_actuator(name=actuator_name(i, k), target=pressure_tendon_name(i, k),
+                                      trntype=mujoco.mjtTrn.mjTRN_TENDON)
+            actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
+            actuator.dynprm[0] = act.pressure_lag
+            actuator.gaintype = mujoco.mjtGain.mjGAIN_AFFINE
+            gain = gain_parameters(seg, seg.length)
+            actuator.gainprm[:3] = gain
+            actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
+            actuator.ctrllimited = True
+            actuator.ctrlrange = [0.0, act.pressure_rating]

@@ -1,0 +1,187 @@
+"""The simulation core: one arm in its medium, commanded by pressure, read like the hardware.
+
+    sim = ArmSim(load_spec("models/80-65-50.toml"))
+    sim.set_pressure(segment=0, actuator=0, pressure=8 * PSI)
+    sim.run(2.0)
+    sim.curvatures(), sim.base_wrench(), sim.tip_pose()
+
+Readings come from the compiled model the way the lab measures them: curvature and arc length
+from fitted plate positions (motion capture), pressures from the actuator state, the base
+wrench from the force holding the base to the mount (a 6-axis sensor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from mjsoft.curvature import arc_length, planar_curvature, spatial_curvature
+from mjsoft.model import (BASE_BODY, BASE_WELD, TIP_SITE, actuator_name, arm_model, pressure_tendon_name,
+                          site_name)
+from mjsoft.spec import ArmSpec
+
+
+class SimulationUnstable(RuntimeError):
+    """The state went non-finite or MuJoCo raised a warning that invalidates the data."""
+
+
+# Warnings after which the integration can no longer be trusted.
+_FATAL_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
+                   mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADCTRL)
+
+
+@dataclass(frozen=True)
+class SegmentShapes:
+    """Per segment: curvature (1/m; signed on planar segments), arc length (m), bending plane (rad)."""
+
+    curvature: np.ndarray
+    arc_length: np.ndarray
+    bending_plane: np.ndarray
+
+
+@dataclass(frozen=True)
+class Wrench:
+    """Force (N) and torque (N m) that the arm exerts on its mount, world axes, about the mount point."""
+
+    force: np.ndarray
+    torque: np.ndarray
+
+
+class ArmSim:
+    """One arm, its MuJoCo model and data, and the readings a user of the hardware would take."""
+
+    def __init__(self, spec: ArmSpec, model: mujoco.MjModel | None = None):
+        self.spec = spec
+        self.model = model if model is not None else arm_model(spec)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._actuators = [[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator_name(i, k))
+                            for k in range(seg.n_actuators)] for i, seg in enumerate(spec.segments)]
+        self._tendons = [[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, pressure_tendon_name(i, k))
+                          for k in range(seg.n_actuators)] for i, seg in enumerate(spec.segments)]
+        self._markers = [np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site_name(i, j))
+                                   for j in range(seg.plates)]) for i, seg in enumerate(spec.segments)]
+        self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, TIP_SITE)
+        self._base_body = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+        self._weld = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, BASE_WELD)
+        self._base_dofs = slice(m.jnt_dofadr[m.body_jntadr[self._base_body]],
+                                m.jnt_dofadr[m.body_jntadr[self._base_body]] + 6)
+        self._mount = np.array(spec.base.position, dtype=float)
+        self.reset()
+
+    # --- commands ---------------------------------------------------------------------------
+
+    @property
+    def n_actuators(self) -> int:
+        return self.model.nu
+
+    def actuator_index(self, segment: int, actuator: int) -> int:
+        return self._actuators[segment][actuator]
+
+    def reset(self) -> None:
+        """Back to rest: straight arm, zero pressure, time zero."""
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_pressure(self, segment: int, actuator: int, pressure: float) -> None:
+        """Command one actuator's gauge pressure (Pa); clipped to its rating by the model."""
+        self.data.ctrl[self._actuators[segment][actuator]] = pressure
+
+    def set_pressures(self, pressures) -> None:
+        """Command every actuator at once, in model order (segment by segment)."""
+        self.data.ctrl[:] = np.asarray(pressures, dtype=float)
+
+    def step(self, n: int = 1) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def run(self, duration: float) -> None:
+        """Advance by `duration` seconds and check the result is still physical."""
+        self.step(max(1, int(round(duration / self.model.opt.timestep))))
+        self.check_stable()
+
+    def check_stable(self) -> None:
+        d = self.data
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise SimulationUnstable(f"state went non-finite at t = {d.time:.4f} s")
+        for w in _FATAL_WARNINGS:
+            if d.warning[w].number > 0:
+                raise SimulationUnstable(f"MuJoCo warning {w.name} at t = {d.time:.4f} s "
+                                         f"(first at step info {d.warning[w].lastinfo})")
+
+    # --- readings ---------------------------------------------------------------------------
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def commanded_pressures(self) -> np.ndarray:
+        return np.array(self.data.ctrl)
+
+    def pressures(self) -> np.ndarray:
+        """Actual actuator pressures (Pa): the lagged activation."""
+        return np.array(self.data.act)
+
+    def tendon_lengths(self) -> np.ndarray:
+        """Length of every actuator (pressure tendon), in model actuator order."""
+        ids = [t for seg in self._tendons for t in seg]
+        return np.array(self.data.ten_length[ids])
+
+    def plate_positions(self, segment: int, frame: str = "world") -> np.ndarray:
+        """(plates, 3) plate centres, in world or in the segment's first-plate frame."""
+        ids = self._markers[segment]
+        pts = np.array(self.data.site_xpos[ids])
+        if frame == "world":
+            return pts
+        origin = self.data.site_xpos[ids[0]]
+        rot = self.data.site_xmat[ids[0]].reshape(3, 3)
+        return (pts - origin) @ rot
+
+    def segment_shapes(self) -> SegmentShapes:
+        """Curvature, arc length and bending plane of every segment, fitted once from plate positions."""
+        n = self.spec.n_segments
+        curvature, arc, plane = np.empty(n), np.empty(n), np.zeros(n)
+        for i, seg in enumerate(self.spec.segments):
+            pts = self.plate_positions(i, frame="segment")
+            if seg.layout == "planar":
+                curvature[i] = planar_curvature(pts)
+            else:
+                curvature[i], plane[i] = spatial_curvature(pts)
+            arc[i] = arc_length(pts, abs(curvature[i]))
+        return SegmentShapes(curvature, arc, plane)
+
+    def curvatures(self) -> np.ndarray:
+        """Per-segment curvature (1/m) fitted from plate positions; signed for planar segments."""
+        return self.segment_shapes().curvature
+
+    def bending_planes(self) -> np.ndarray:
+        """Per-segment bending-plane angle phi (rad, 0 for planar segments)."""
+        return self.segment_shapes().bending_plane
+
+    def arc_lengths(self) -> np.ndarray:
+        """Per-segment arc length (m) along the fitted arc from first to last plate."""
+        return self.segment_shapes().arc_length
+
+    def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tip position (m, world) and orientation (3x3, arm tip frame in world)."""
+        return np.array(self.data.site_xpos[self._tip]), np.array(self.data.site_xmat[self._tip]).reshape(3, 3)
+
+    def base_wrench(self) -> Wrench:
+        """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
+        m, d = self.model, self.data
+        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld))
+        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, self._base_dofs]
+        weld = jac.T @ d.efc_force[rows]
+        # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
+        # what it passes on to the arm is the weld force less its own inertial force.
+        armature = m.dof_armature[self._base_dofs] * d.qacc[self._base_dofs]
+        generalized = weld - armature
+        # Free-joint dofs: translation in world axes, rotation in the base body's axes, about its origin.
+        force_on_arm = generalized[:3]
+        rot = d.xmat[self._base_body].reshape(3, 3)
+        torque_on_arm = rot @ generalized[3:]
+        # Move the torque from the base body origin to the mount point (they differ by the weld's give).
+        lever = d.xpos[self._base_body] - self._mount
+        torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
+        return Wrench(force=-force_on_arm, torque=-torque_on_arm)
