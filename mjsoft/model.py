@@ -22,6 +22,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from mjsoft.actuator import gain_parameters
 from mjsoft.layout import BodyLayout, actuator_xy, arm_layout, body_name
 from mjsoft.spec import ArmSpec
 
@@ -87,17 +88,6 @@ TIP_SITE = "tip"
 def pointing_quat(pointing: str) -> list[float]:
     """World orientation of the arm frame: 'down' turns the arm's +z onto world -z (about x)."""
     return [0.0, 1.0, 0.0, 0.0] if pointing == "down" else [1.0, 0.0, 0.0, 0.0]
-
-
-def gain_parameters(segment_spec, rest_length: float) -> list[float]:
-    """gainprm of the affine pressure gain: F = (g0 + g1 * l) * P, with the spec's characterization.
-
-    F = sign * A * (1 - sign * e / e0) * P and e = l / l0 - 1, so
-    g0 = sign * A * (1 + sign / e0) and g1 = -A / (e0 * l0).
-    """
-    act = segment_spec.actuator
-    a, e0, sign = act.effective_area, act.zero_force_strain, act.sign
-    return [sign * a * (1.0 + sign / e0), -a / (e0 * rest_length), 0.0]
 
 
 # --- building -----------------------------------------------------------------------------------
@@ -280,7 +270,7 @@ def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:
             actuator.dyntype = mujoco.mjtDyn.mjDYN_FILTEREXACT
             actuator.dynprm[0] = act.pressure_lag
             actuator.gaintype = mujoco.mjtGain.mjGAIN_AFFINE
-            gain = gain_parameters(seg, seg.length)
+            gain = gain_parameters(act, seg.length)
             actuator.gainprm[:3] = gain
             actuator.biastype = mujoco.mjtBias.mjBIAS_NONE
             actuator.ctrllimited = True

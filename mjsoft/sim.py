@@ -80,10 +80,16 @@ class ArmSim:
     def actuator_index(self, segment: int, actuator: int) -> int:
         return self._actuators[segment][actuator]
 
-    def reset(self) -> None:
-        """Back to rest: straight arm, zero pressure, time zero."""
+    def reset(self, settle: bool = False) -> None:
+        """Back to the straight reference pose at zero pressure and time zero.
+
+        The straight pose is not the equilibrium under gravity and buoyancy; with `settle`, the
+        arm is then held at zero pressure until it stops moving (the clock keeps running).
+        """
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
+        if settle:
+            self.settle()
 
     def set_pressure(self, segment: int, actuator: int, pressure: float) -> None:
         """Command one actuator's gauge pressure (Pa); clipped to its rating by the model."""
@@ -95,6 +101,19 @@ class ArmSim:
 
     def step(self, n: int = 1) -> None:
         mujoco.mj_step(self.model, self.data, nstep=n)
+
+    def settle(self, max_time: float = 30.0, speed: float = 1e-4, check_every: float = 0.25) -> float:
+        """Hold the current commands until every plate moves slower than `speed` (m/s and rad/s).
+
+        Returns the time it took; raises SimulationUnstable if it has not settled by `max_time`.
+        """
+        start = self.time
+        base = self._base_dofs.stop
+        while self.time - start < max_time:
+            self.run(check_every)
+            if np.max(np.abs(self.data.qvel[base:]), initial=0.0) < speed:
+                return self.time - start
+        raise SimulationUnstable(f"arm still moving faster than {speed:g} after {max_time:g} s")
 
     def run(self, duration: float) -> None:
         """Advance by `duration` seconds and check the result is still physical."""
