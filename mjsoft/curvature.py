@@ -11,6 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 _NEWTON_STEPS = 12
+# Up to this many fits, a Python loop of scalar fits beats numpy's per-call overhead (12 Newton
+# steps of a dozen array operations each); beyond it the vectorized fit wins.
+_SCALAR_FITS = 16
 
 
 def circle_curvature_2d(points: np.ndarray) -> np.ndarray:
@@ -28,9 +31,13 @@ def circle_curvature_2d(points: np.ndarray) -> np.ndarray:
     q = centred / scale[..., None, None]  # unit RMS radius: the polynomial is well scaled
     z = np.concatenate([q, np.sum(q * q, axis=-1, keepdims=True)], axis=-1)
     m = np.einsum("...ni,...nj->...ij", z, z) / pts.shape[-2]
+    moments = (m[..., 0, 0], m[..., 1, 1], m[..., 0, 1], m[..., 0, 2], m[..., 1, 2], m[..., 2, 2])
     if m.ndim == 2:  # one fit: scalar arithmetic is several times faster than numpy on 0-d arrays
-        return _pratt_curvature(*(float(v) for v in (m[0, 0], m[1, 1], m[0, 1], m[0, 2], m[1, 2], m[2, 2]))) / scale
-    return _pratt_curvature(m[..., 0, 0], m[..., 1, 1], m[..., 0, 1], m[..., 0, 2], m[..., 1, 2], m[..., 2, 2]) / scale
+        return _pratt_curvature(*(float(v) for v in moments)) / scale
+    if m[..., 0, 0].size <= _SCALAR_FITS:  # a few fits (one arm, one instant): the same, fit by fit
+        rows = zip(*(v.reshape(-1).tolist() for v in moments))
+        return np.array([_pratt_curvature(*row) for row in rows]).reshape(m.shape[:-2]) / scale
+    return _pratt_curvature(*moments) / scale
 
 
 def _nonzero(value):
@@ -44,11 +51,17 @@ def _pratt_curvature(mxx, myy, mxy, mxz, myz, mzz):
     a2 = 4.0 * cov - 3.0 * mz * mz - mzz
     a1 = mzz * mz + 4.0 * cov * mz - mxz * mxz - myz * myz - mz * mz * mz
     a0 = mxz * mxz * myy + myz * myz * mxx - mzz * cov - 2.0 * mxz * myz * mxy + mz * mz * cov
+    scalar = not isinstance(mz, np.ndarray)
     root = 0.0 * mz
     for _ in range(_NEWTON_STEPS):
         value = a0 + root * (a1 + root * (a2 + 4.0 * root * root))
         slope = a1 + root * (2.0 * a2 + 16.0 * root * root)
-        root = root - value / _nonzero(slope)
+        new = root - value / _nonzero(slope)
+        # Newton converges in a few steps; at a fixed point every further step would repeat it
+        # exactly, so stopping there gives the same result as running all the steps.
+        if (new == root) if scalar else np.array_equal(new, root):
+            break
+        root = new
     det = root * root - root * mz + cov
     nx = mxz * (myy - root) - myz * mxy
     ny = myz * (mxx - root) - mxz * mxy
@@ -59,7 +72,8 @@ def _pratt_curvature(mxx, myy, mxy, mxz, myz, mzz):
 def arc_length(points: np.ndarray, curvature: np.ndarray) -> np.ndarray:
     """Length along the fitted arc through ordered points (..., n, d): sum of chord-to-arc terms."""
     pts = np.asarray(points, dtype=float)
-    chords = np.linalg.norm(np.diff(pts, axis=-2), axis=-1)
+    steps = np.diff(pts, axis=-2)
+    chords = np.sqrt(np.sum(steps * steps, axis=-1))  # what np.linalg.norm computes, without its overhead
     half = np.clip(0.5 * np.asarray(curvature)[..., None] * chords, 0.0, 1.0)
     # 2 asin(k c / 2) / k, written as c * asin(x) / x so that k -> 0 gives the chord.
     ratio = np.where(half > 1e-8, np.arcsin(half) / np.where(half > 1e-8, half, 1.0), 1.0 + half**2 / 6.0)
@@ -101,3 +115,29 @@ def spatial_curvature(points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     phi = np.arctan2(chord[..., 1], chord[..., 0])
     phi = np.where(kappa > 1e-9, np.mod(phi, 2 * np.pi), 0.0)
     return kappa, phi
+
+
+def segment_shapes(points: list[np.ndarray], layouts: list[str]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Curvature, arc length and bending plane of every segment of an arm, at one or many instants.
+
+    points[i]: (..., plates_i, 3) plate centres of segment i in its first plate's frame; layouts[i]:
+    "planar" or "spatial". Returns three (..., n_segments) arrays: curvature (1/m, signed on planar
+    segments), arc length (m) and bending-plane angle (rad, 0 on planar segments). Segments with
+    the same layout and plate count are fitted together in one vectorized call.
+    """
+    lead = np.shape(points[0])[:-2]
+    n = len(points)
+    curvature, arc, plane = np.empty(lead + (n,)), np.empty(lead + (n,)), np.zeros(lead + (n,))
+    groups: dict[tuple[str, int], list[int]] = {}
+    for i, (pts, layout) in enumerate(zip(points, layouts)):
+        groups.setdefault((layout, np.shape(pts)[-2]), []).append(i)
+    for (layout, _), members in groups.items():
+        stacked = np.stack([np.asarray(points[i], dtype=float) for i in members], axis=-3)
+        if layout == "planar":
+            kappa = planar_curvature(stacked)
+        else:
+            kappa, phi = spatial_curvature(stacked)
+            plane[..., members] = phi
+        curvature[..., members] = kappa
+        arc[..., members] = arc_length(stacked, np.abs(kappa))
+    return curvature, arc, plane

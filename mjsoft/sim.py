@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from mjsoft.curvature import arc_length, planar_curvature, spatial_curvature
+from mjsoft.curvature import segment_shapes as fit_segment_shapes
 from mjsoft.model import (BASE_BODY, BASE_WELD, TIP_SITE, actuator_name, arm_model, pressure_tendon_name,
                           site_name)
 from mjsoft.spec import ArmSpec
@@ -69,6 +69,8 @@ class ArmSim:
         self._base_dofs = slice(m.jnt_dofadr[m.body_jntadr[self._base_body]],
                                 m.jnt_dofadr[m.body_jntadr[self._base_body]] + 6)
         self._mount = np.array(spec.base.position, dtype=float)
+        self.marker_sites = np.concatenate(self._markers)  # every plate centre, segment by segment
+        self.first_marker_sites = np.array([ids[0] for ids in self._markers])
         self.reset()
 
     # --- commands ---------------------------------------------------------------------------
@@ -159,16 +161,8 @@ class ArmSim:
 
     def segment_shapes(self) -> SegmentShapes:
         """Curvature, arc length and bending plane of every segment, fitted once from plate positions."""
-        n = self.spec.n_segments
-        curvature, arc, plane = np.empty(n), np.empty(n), np.zeros(n)
-        for i, seg in enumerate(self.spec.segments):
-            pts = self.plate_positions(i, frame="segment")
-            if seg.layout == "planar":
-                curvature[i] = planar_curvature(pts)
-            else:
-                curvature[i], plane[i] = spatial_curvature(pts)
-            arc[i] = arc_length(pts, abs(curvature[i]))
-        return SegmentShapes(curvature, arc, plane)
+        d = self.data
+        return shapes_from_sites(self.spec, d.site_xpos[self.marker_sites], d.site_xmat[self.first_marker_sites])
 
     def curvatures(self) -> np.ndarray:
         """Per-segment curvature (1/m) fitted from plate positions; signed for planar segments."""
@@ -188,19 +182,53 @@ class ArmSim:
 
     def base_wrench(self) -> Wrench:
         """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
+        d = self.data
+        force, torque = mount_wrench(self.weld_generalized_force(), d.xmat[self._base_body], d.xpos[self._base_body],
+                                     self._mount)
+        return Wrench(force=force, torque=torque)
+
+    def weld_generalized_force(self) -> np.ndarray:
+        """What the mount passes on to the arm, on the base's six free-joint dofs (see mount_wrench)."""
         m, d = self.model, self.data
-        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld))
-        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, self._base_dofs]
-        weld = jac.T @ d.efc_force[rows]
+        if m.neq == 1 and d.nefc == d.ne:
+            # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
+            # (MuJoCo's J^T f, the sum below), read without assembling it again.
+            weld = d.qfrc_constraint[self._base_dofs]
+        else:
+            rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld))
+            jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, self._base_dofs]
+            weld = jac.T @ d.efc_force[rows]
         # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
         # what it passes on to the arm is the weld force less its own inertial force.
         armature = m.dof_armature[self._base_dofs] * d.qacc[self._base_dofs]
-        generalized = weld - armature
-        # Free-joint dofs: translation in world axes, rotation in the base body's axes, about its origin.
-        force_on_arm = generalized[:3]
-        rot = d.xmat[self._base_body].reshape(3, 3)
-        torque_on_arm = rot @ generalized[3:]
-        # Move the torque from the base body origin to the mount point (they differ by the weld's give).
-        lever = d.xpos[self._base_body] - self._mount
-        torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
-        return Wrench(force=-force_on_arm, torque=-torque_on_arm)
+        return weld - armature
+
+
+def shapes_from_sites(spec: ArmSpec, marker_xpos: np.ndarray, first_xmat: np.ndarray) -> SegmentShapes:
+    """Segment shapes from plate-centre sites, at one instant or many (leading dimensions).
+
+    marker_xpos (..., plates in all, 3): world positions of every plate centre, segment by
+    segment; first_xmat (..., segments, 9): world orientation of each segment's first plate.
+    """
+    points, start = [], 0
+    for i, seg in enumerate(spec.segments):
+        pts = marker_xpos[..., start:start + seg.plates, :]
+        rot = first_xmat[..., i, :].reshape(first_xmat.shape[:-2] + (3, 3))
+        points.append((pts - pts[..., :1, :]) @ rot)
+        start += seg.plates
+    return SegmentShapes(*fit_segment_shapes(points, [seg.layout for seg in spec.segments]))
+
+
+def mount_wrench(generalized: np.ndarray, base_xmat: np.ndarray, base_xpos: np.ndarray,
+                 mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(force, torque) of the arm on its mount from ArmSim.weld_generalized_force; batches alike.
+
+    Free-joint dofs: translation in world axes, rotation in the base body's axes about its origin;
+    the torque is moved from the base body origin to the mount point (they differ by the weld's give).
+    """
+    force_on_arm = generalized[..., :3]
+    rot = base_xmat.reshape(base_xmat.shape[:-1] + (3, 3))
+    torque_on_arm = (rot @ generalized[..., 3:, None])[..., 0]
+    lever = base_xpos - mount
+    torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
+    return -force_on_arm, -torque_on_arm

@@ -1,7 +1,8 @@
 """MCAP logs: one writer, one recorder of simulation streams, one reader."""
 
-from mjsoft.logs.reader import LogReader
-from mjsoft.logs.recorder import Recorder, TOPICS
+from mjsoft.logs.reader import LogError, LogReader, States, read_spec
+from mjsoft.logs.recorder import DISPLAY_RATE, TOPICS, Recorder
 from mjsoft.logs.writer import LOG_FORMAT, LogWriter, default_log_path
 
-__all__ = ["LOG_FORMAT", "LogReader", "LogWriter", "Recorder", "TOPICS", "default_log_path"]
+__all__ = ["DISPLAY_RATE", "LOG_FORMAT", "LogError", "LogReader", "LogWriter", "Recorder", "States", "TOPICS",
+           "default_log_path", "read_spec"]

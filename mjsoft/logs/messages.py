@@ -33,8 +33,23 @@ _MESSAGES = {
     "Wrench": [("time", _DOUBLE, False), ("force", "Vector3", False), ("torque", "Vector3", False)],
     # Everything needed to restart the simulation at this instant (mj_getState, integration state)
     # and the controls applied from it.
+    # Log format 1 only (one message per step); format 2 writes MjStateBlock. Kept to read old logs.
     "MjState": [("time", _DOUBLE, False), ("qpos", _DOUBLE, True), ("qvel", _DOUBLE, True),
                 ("act", _DOUBLE, True), ("ctrl", _DOUBLE, True), ("step", _INT, False)],
+    # Consecutive recorded steps, one message per block so that recording every step stays cheap.
+    # Row k of `state` (rows x state_size, row-major) is mj_getState(state_spec) right after a
+    # step, row k of `control` is mj_getState(control_spec): the inputs that produced that step.
+    # `time` is the time of the first row, `first_row` the index of that row in the whole run
+    # (rows count from 0 at the first record). The bit masks are MuJoCo's mjtState.
+    "MjStateBlock": [("time", _DOUBLE, False), ("rows", _INT, False), ("state_spec", _INT, False),
+                     ("control_spec", _INT, False), ("state", _DOUBLE, True), ("control", _DOUBLE, True),
+                     ("first_row", _INT, False)],
+    # An exact restart point: mj_getState(spec) with spec = mjSTATE_INTEGRATION (time, qpos, qvel,
+    # act, warmstart, ctrl, applied forces, mocap, ...). Written at the first recorded instant and
+    # wherever the run jumps (a reset, a change of state that no step explains); `row` is the
+    # index of the state row recorded at that instant, from which re-simulation restarts.
+    "MjKeyframe": [("time", _DOUBLE, False), ("spec", _INT, False), ("state", _DOUBLE, True),
+                   ("reason", _STRING, False), ("row", _INT, False)],
 }
 
 
@@ -62,3 +77,5 @@ TendonLengths = _CLASSES["TendonLengths"]
 Segments = _CLASSES["Segments"]
 Wrench = _CLASSES["Wrench"]
 MjState = _CLASSES["MjState"]
+MjStateBlock = _CLASSES["MjStateBlock"]
+MjKeyframe = _CLASSES["MjKeyframe"]

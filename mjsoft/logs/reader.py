@@ -1,40 +1,449 @@
-"""The one MCAP reader: metadata, attachments and decoded messages of an mjsoft log."""
+"""The one MCAP reader: metadata, attachments, decoded messages and arrays of an mjsoft log.
+
+Reading is robust by construction:
+- a finished log is read through its index (summary section): by topic, in time order;
+- a log without a usable index (a writer killed mid-run leaves NAME.mcap.partial) is read front
+  to back, and yields everything up to the last complete chunk; `LogReader.problem` says where
+  the readable prefix ends (byte offset and the last time in it);
+- a damaged log (a chunk whose checksum fails, bytes that are not MCAP) raises LogError naming
+  the file, the byte offset and what is wrong, after whatever precedes the damage;
+- a log written by another log format is recognised from its "mjsoft.versions" metadata:
+  older formats are read where they can be (and `format_note` says what they lack), newer
+  ones raise LogError asking for a newer mjsoft.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
 
-from mcap.reader import make_reader
+import numpy as np
+from mcap.exceptions import McapError
+from mcap.reader import SeekingReader
+from mcap.data_stream import ReadDataStream
+from mcap.records import Attachment, Channel, Chunk, Footer, Message, MessageIndex, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 from mcap_protobuf.decoder import DecoderFactory
+from google.protobuf.message import DecodeError
+
+from mjsoft.logs.writer import LOG_FORMAT
+
+OLDEST_FORMAT = 1  # the oldest log format this mjsoft still reads
+CTRL_SPEC = 64  # mujoco.mjtState.mjSTATE_CTRL
+MAGIC = b"\x89MCAP0\r\n"
 
 
 class LogError(ValueError):
     """A file that is not a readable mjsoft log; the message names the file."""
 
 
+_DAMAGE = (McapError, CRCValidationError, DecodeError, ValueError, KeyError, IndexError, OSError, EOFError,
+           UnicodeDecodeError, MemoryError, OverflowError)
+
+
+@dataclass(frozen=True)
+class ChannelInfo:
+    topic: str
+    schema: str
+    count: int
+    first: float | None  # s
+    last: float | None
+
+
+@dataclass
+class States:
+    """Every recorded step of a run, as MuJoCo state vectors (see mjsoft.logs.messages.MjStateBlock)."""
+
+    state_spec: int
+    control_spec: int
+    state: np.ndarray  # (rows, mj_stateSize(state_spec)): time, qpos, qvel, act, ...
+    control: np.ndarray  # (rows, mj_stateSize(control_spec))
+    keyframes: list  # (row, time, spec, state vector, reason), in row order
+
+    @property
+    def time(self) -> np.ndarray:
+        return self.state[:, 0]
+
+
 class LogReader:
+    """Read one mjsoft log (finished, or the .partial of a killed writer)."""
+
     def __init__(self, path: str | Path):
         self.path = Path(path)
         if not self.path.exists():
-            raise LogError(f"{self.path}: no such log")
+            partial = self.path.with_name(self.path.name + ".partial")
+            hint = f" (a writer killed mid-run left {partial})" if partial.exists() else ""
+            raise LogError(f"{self.path}: no such log{hint}")
+        if self.path.is_dir():
+            raise LogError(f"{self.path}: is a directory, not a log")
+        self.size = self.path.stat().st_size
+        self.problem: str | None = None  # set when only a prefix of the file could be read
+        self._summary = None
+        self._metadata: dict[str, dict[str, str]] | None = None
+        self._decoders = DecoderFactory()
+        self._check_magic()
+        with open(self.path, "rb") as f:
+            f.seek(max(0, self.size - 8))
+            # A finished file ends with the magic too; in one that does, a record running past
+            # the end is damage, not a writer that stopped.
+            self.finished = self.size >= 16 and f.read(8) == MAGIC
+        self._summary = self._read_summary() if self.finished else None
+        if self._summary is None:
+            self.problem = self._scan_note()
+        self.format, self.format_note = self._recognise_format()
 
-    def _reader(self, handle):
-        return make_reader(handle, decoder_factories=[DecoderFactory()])
+    # --- what the file is -----------------------------------------------------------------
+
+    def _check_magic(self) -> None:
+        with open(self.path, "rb") as f:
+            head = f.read(8)
+        if head != MAGIC:
+            raise LogError(f"{self.path}: not an MCAP file (it does not start with the MCAP magic bytes)")
+
+    def _read_summary(self):
+        """The summary section, if it is there and every chunk index points at a chunk."""
+        try:
+            with open(self.path, "rb") as f:
+                summary = SeekingReader(f, validate_crcs=True).get_summary()
+                if summary is None or summary.statistics is None:
+                    return None
+                for index in summary.chunk_indexes:
+                    f.seek(index.chunk_start_offset)
+                    if f.read(1) != b"\x06":  # Opcode.CHUNK
+                        return None
+            return summary
+        except _DAMAGE:
+            return None
+
+    @property
+    def complete(self) -> bool:
+        """True for a cleanly closed log (summary and index present and readable)."""
+        return self._summary is not None
+
+    def _scan_note(self) -> str:
+        """Read the file front to back once: where does the readable part end, and why?"""
+        last_time, end, error = None, 8, None
+        with open(self.path, "rb") as f:
+            try:
+                for record, offset in self._stream_records(f):
+                    end = offset
+                    if isinstance(record, Message):
+                        last_time = record.log_time * 1e-9 if last_time is None else max(last_time,
+                                                                                        record.log_time * 1e-9)
+            except LogError as exc:
+                error = str(exc)
+        where = f"t = {last_time:.3f} s" if last_time is not None else "before any message"
+        if error is not None:
+            return error
+        if self.finished:
+            return (f"{self.path}: its index (summary section) is damaged; read front to back instead, "
+                    f"messages up to {where}")
+        return (f"{self.path}: incomplete log (the writer did not finish it): readable up to byte "
+                f"{end:,} of {self.size:,}, messages up to {where}")
+
+    def _stream_records(self, f) -> Iterator[tuple[object, int]]:
+        """(record, byte offset after it) front to back, chunks opened; stops cleanly at a truncation.
+
+        Raises LogError for damage: a record that is not MCAP, a chunk whose checksum fails.
+        """
+        reader = StreamReader(f, emit_chunks=True, record_size_limit=self.size)
+        records = reader.records
+        while True:
+            start = f.tell()
+            try:
+                record = next(records)
+            except StopIteration:
+                return
+            except _DAMAGE as exc:
+                if not self.finished and self._truncated_at(f, start):
+                    return
+                raise LogError(f"{self.path}: damaged at byte {start:,} of {self.size:,} ({_describe(exc)})") from None
+            if isinstance(record, Chunk):
+                try:
+                    inner = breakup_chunk(record, validate_crc=True)
+                except _DAMAGE as exc:
+                    raise LogError(f"{self.path}: damaged chunk at byte {start:,} of {self.size:,} "
+                                   f"({_describe(exc)})") from None
+                for item in inner:
+                    yield item, f.tell()
+            else:
+                yield record, f.tell()
+            if isinstance(record, Footer):
+                return
+
+    def _truncated_at(self, f, start: int) -> bool:
+        """A record that runs past the end of the file: the file was cut, not damaged."""
+        if start >= self.size:
+            return True
+        f.seek(start)
+        header = f.read(9)
+        if len(header) < 9:
+            return True
+        length = int.from_bytes(header[1:9], "little")
+        return start + 9 + length > self.size
+
+    def _recognise_format(self) -> tuple[int | None, str]:
+        versions = self.metadata().get("mjsoft.versions")
+        if versions is None:
+            return None, "not written by mjsoft (no mjsoft.versions metadata): channels are readable, replay is not"
+        try:
+            fmt = int(versions.get("log_format", ""))
+        except ValueError:
+            raise LogError(f"{self.path}: mjsoft.versions has no valid log_format "
+                           f"({versions.get('log_format')!r})") from None
+        who = f"mjsoft {versions.get('mjsoft', '?')}"
+        if fmt > LOG_FORMAT:
+            raise LogError(f"{self.path}: written by a newer mjsoft ({who}, log format {fmt}); this mjsoft reads "
+                           f"formats {OLDEST_FORMAT}-{LOG_FORMAT}: upgrade mjsoft to read it")
+        if fmt < OLDEST_FORMAT:
+            raise LogError(f"{self.path}: log format {fmt} ({who}) is older than any this mjsoft reads "
+                           f"({OLDEST_FORMAT}-{LOG_FORMAT})")
+        if fmt < LOG_FORMAT:
+            return fmt, (f"log format {fmt} ({who}), older than this mjsoft's {LOG_FORMAT}: its channels are "
+                         f"readable; it has no keyframe (exact initial state), so replay --check cannot run")
+        return fmt, f"log format {fmt} ({who})"
+
+    # --- records ----------------------------------------------------------------------------
+
+    def _all_records(self) -> Iterator[object]:
+        with open(self.path, "rb") as f:
+            for record, _ in self._stream_records(f):
+                yield record
 
     def metadata(self) -> dict[str, dict[str, str]]:
-        with open(self.path, "rb") as f:
-            return {m.name: dict(m.metadata) for m in self._reader(f).iter_metadata()}
+        if self._metadata is None:
+            found: dict[str, dict[str, str]] = {}
+            try:
+                if self._summary is not None:
+                    with open(self.path, "rb") as f:
+                        for m in SeekingReader(f).iter_metadata():
+                            found[m.name] = dict(m.metadata)
+                else:
+                    for record in self._all_records():
+                        if isinstance(record, Metadata):
+                            found[record.name] = dict(record.metadata)
+            except _DAMAGE as exc:
+                raise LogError(f"{self.path}: cannot read its metadata ({_describe(exc)})") from None
+            self._metadata = found
+        return self._metadata
 
     def attachment(self, name: str) -> bytes:
-        with open(self.path, "rb") as f:
-            for att in self._reader(f).iter_attachments():
-                if att.name == name:
-                    return bytes(att.data)
+        try:
+            if self._summary is not None:
+                with open(self.path, "rb") as f:
+                    for att in SeekingReader(f, validate_crcs=True).iter_attachments():
+                        if att.name == name:
+                            return bytes(att.data)
+            else:
+                for record in self._all_records():
+                    if isinstance(record, Attachment) and record.name == name:
+                        return bytes(record.data)
+        except _DAMAGE as exc:
+            raise LogError(f"{self.path}: cannot read attachment {name!r} ({_describe(exc)})") from None
         raise LogError(f"{self.path}: no attachment {name!r}")
 
+    def _raw(self, topics: list[str] | None) -> Iterator[tuple[Schema | None, Channel, Message]]:
+        """(schema, channel, message) in log-time order (file order for an unfinished log)."""
+        wanted = None if topics is None else set(topics)
+        if self._summary is not None:
+            with open(self.path, "rb") as f:
+                reader = SeekingReader(f, validate_crcs=True)
+                try:
+                    yield from reader.iter_messages(topics=topics, log_time_order=True)
+                except _DAMAGE as exc:
+                    raise LogError(f"{self.path}: damaged ({_describe(exc)})") from None
+            return
+        schemas: dict[int, Schema] = {}
+        channels: dict[int, Channel] = {}
+        for record in self._all_records():
+            if isinstance(record, Schema):
+                schemas[record.id] = record
+            elif isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Message):
+                channel = channels.get(record.channel_id)
+                if channel is None:
+                    raise LogError(f"{self.path}: damaged (a message on unknown channel {record.channel_id})")
+                if wanted is None or channel.topic in wanted:
+                    yield schemas.get(channel.schema_id), channel, record
+
     def messages(self, topics: list[str] | None = None) -> Iterator[tuple[str, float, object]]:
-        """(topic, time in s, decoded message) in log-time order."""
-        with open(self.path, "rb") as f:
-            for _, channel, message, decoded in self._reader(f).iter_decoded_messages(topics=topics):
-                yield channel.topic, message.log_time * 1e-9, decoded
+        """(topic, time in s, decoded protobuf message); log-time order for finished logs."""
+        decoders: dict[int, object] = {}
+        for schema, channel, message in self._raw(topics):
+            decode = decoders.get(channel.id)
+            if decode is None:
+                decode = self._decoders.decoder_for(channel.message_encoding, schema)
+                if decode is None:
+                    raise LogError(f"{self.path}: cannot decode topic {channel.topic} "
+                                   f"(encoding {channel.message_encoding!r})")
+                decoders[channel.id] = decode
+            try:
+                decoded = decode(message.data)
+            except _DAMAGE as exc:
+                raise LogError(f"{self.path}: damaged message on {channel.topic} at t = "
+                               f"{message.log_time * 1e-9:.3f} s ({_describe(exc)})") from None
+            yield channel.topic, message.log_time * 1e-9, decoded
+
+    # --- summaries ------------------------------------------------------------------------
+
+    def channels(self) -> list[ChannelInfo]:
+        """Every channel with its schema, message count and time span."""
+        if self._summary is not None and self._summary.statistics is not None:
+            s = self._summary
+            counts = s.statistics.channel_message_counts
+            spans: dict[int, list[int]] = {}
+            with open(self.path, "rb") as f:  # the message indexes hold every message's time
+                for index in s.chunk_indexes:
+                    for cid, offset in index.message_index_offsets.items():
+                        f.seek(offset + 9)  # past the record's opcode and length
+                        try:
+                            times = [t for t, _ in MessageIndex.read(ReadDataStream(f)).records]
+                        except _DAMAGE as exc:
+                            raise LogError(f"{self.path}: damaged message index ({_describe(exc)})") from None
+                        if times:
+                            span = spans.setdefault(cid, [min(times), max(times)])
+                            span[0], span[1] = min(span[0], min(times)), max(span[1], max(times))
+            out = []
+            for cid, ch in sorted(s.channels.items()):
+                schema = s.schemas.get(ch.schema_id)
+                span = spans.get(cid)
+                out.append(ChannelInfo(ch.topic, schema.name if schema else "", counts.get(cid, 0),
+                                       None if span is None else span[0] * 1e-9,
+                                       None if span is None else span[1] * 1e-9))
+            return out
+        found: dict[str, list] = {}
+        for schema, channel, message in self._raw(None):
+            entry = found.setdefault(channel.topic, [schema.name if schema else "", 0, None, None])
+            t = message.log_time * 1e-9
+            entry[1] += 1
+            entry[2] = t if entry[2] is None else min(entry[2], t)
+            entry[3] = t if entry[3] is None else max(entry[3], t)
+        return [ChannelInfo(topic, *entry) for topic, entry in found.items()]
+
+    def recorder(self) -> dict[str, str]:
+        """The "mjsoft.recorder" metadata (what the state stream holds); LogError if absent."""
+        info = self.metadata().get("mjsoft.recorder")
+        if info is None:
+            raise LogError(f"{self.path}: no recorded simulation (no mjsoft.recorder metadata)"
+                           + (f"; {self.format_note}" if self.format != LOG_FORMAT else ""))
+        return info
+
+    def run(self) -> dict[str, str]:
+        return self.metadata().get("mjsoft.run", {})
+
+    # --- arrays -------------------------------------------------------------------------------
+
+    def states(self) -> States:
+        """The complete state stream: every recorded step, and the keyframes to restart from."""
+        if self.format is not None and self.format < 2:
+            raise LogError(f"{self.path}: {self.format_note}")
+        info = self.recorder()
+        n_state, n_control = int(info["state_size"]), int(info["control_size"])
+        blocks, keyframes = [], []
+        for topic, _, m in self.messages(["/mujoco/state", "/mujoco/keyframe"]):
+            if topic == "/mujoco/keyframe":
+                keyframes.append((int(m.row), float(m.time), int(m.spec), np.array(m.state), m.reason))
+                continue
+            rows = int(m.rows)
+            state = np.asarray(m.state, dtype=float)
+            control = np.asarray(m.control, dtype=float)
+            if state.size != rows * n_state or control.size != rows * n_control:
+                raise LogError(f"{self.path}: damaged state block at row {m.first_row} "
+                               f"({state.size} values for {rows} rows of {n_state})")
+            blocks.append((int(m.first_row), state.reshape(rows, n_state), control.reshape(rows, n_control)))
+        blocks.sort(key=lambda b: b[0])
+        expected = 0
+        for first, state, _ in blocks:
+            if first != expected:
+                raise LogError(f"{self.path}: state rows {expected}-{first - 1} are missing")
+            expected = first + len(state)
+        keyframes.sort(key=lambda k: k[0])
+        keyframes = [k for k in keyframes if k[0] < expected]  # a keyframe whose rows were lost is no use
+        empty = np.empty((0, n_state)), np.empty((0, n_control))
+        return States(int(info["state_spec"]), int(info["control_spec"]),
+                      np.concatenate([b[1] for b in blocks]) if blocks else empty[0],
+                      np.concatenate([b[2] for b in blocks]) if blocks else empty[1], keyframes)
+
+    def arrays(self, topic: str) -> dict[str, np.ndarray]:
+        """Numeric fields of a topic as arrays, one row per message: {"time": (n,), field: (n, ...)}.
+
+        Nested messages flatten to dotted names ("force.x"); repeated numbers become 2-D. For
+        /mujoco/state: time, qpos, qvel, act and ctrl (or `control`), one row per recorded step.
+        """
+        if topic == "/mujoco/state" and self.format is not None and self.format >= 2:
+            return self._state_arrays()
+        if not any(c.topic == topic for c in self.channels()):
+            raise LogError(f"{self.path}: no topic {topic!r} (topics: "
+                           f"{', '.join(c.topic for c in self.channels())})")
+        columns: dict[str, list] = {"time": []}
+        plan, own_time = None, False
+        for _, t, m in self.messages([topic]):
+            if plan is None:
+                plan = _flatten_plan(m.DESCRIPTOR)
+                own_time = any(name == "time" for name, _ in plan)  # mjsoft messages carry their time
+                columns.update({name: [] for name, _ in plan})
+            if not own_time:
+                columns["time"].append(t)
+            for name, path in plan:
+                value = m
+                for attr in path:
+                    value = getattr(value, attr)
+                columns[name].append(list(value) if hasattr(value, "__len__") else value)
+        out = {}
+        for name, values in columns.items():
+            try:
+                out[name] = np.array(values, dtype=float)
+            except ValueError:  # a repeated field whose length changes: one array per message
+                out[name] = np.array([np.asarray(v, dtype=float) for v in values], dtype=object)
+        return out
+
+    def _state_arrays(self) -> dict[str, np.ndarray]:
+        info = self.recorder()
+        s = self.states()
+        nq, nv, na = (int(info[k]) for k in ("nq", "nv", "na"))
+        out = {"time": s.state[:, 0], "qpos": s.state[:, 1:1 + nq], "qvel": s.state[:, 1 + nq:1 + nq + nv],
+               "act": s.state[:, 1 + nq + nv:1 + nq + nv + na]}
+        out["ctrl" if s.control_spec == CTRL_SPEC else "control"] = s.control
+        return out
+
+
+def _flatten_plan(descriptor, prefix: tuple[str, ...] = ()) -> list[tuple[str, tuple[str, ...]]]:
+    """(column name, attribute path) of every numeric field, nested singular messages included."""
+    from google.protobuf.descriptor import FieldDescriptor as F
+
+    numeric = {F.TYPE_DOUBLE, F.TYPE_FLOAT, F.TYPE_INT64, F.TYPE_UINT64, F.TYPE_INT32, F.TYPE_UINT32,
+               F.TYPE_SINT32, F.TYPE_SINT64, F.TYPE_FIXED32, F.TYPE_FIXED64, F.TYPE_BOOL}
+    plan = []
+    for field in descriptor.fields:
+        path = prefix + (field.name,)
+        repeated = getattr(field, "is_repeated", None)
+        repeated = field.label == F.LABEL_REPEATED if repeated is None else repeated
+        if field.type == F.TYPE_MESSAGE:
+            if not repeated:
+                plan.extend(_flatten_plan(field.message_type, path))
+        elif field.type in numeric:
+            plan.append((".".join(path), path))
+    return plan
+
+
+def _describe(exc: BaseException) -> str:
+    text = str(exc) or type(exc).__name__
+    return text if len(text) < 200 else text[:200] + "..."
+
+
+def read_spec(reader: LogReader):
+    """The ArmSpec a log was recorded with, rebuilt exactly from its spec.toml attachment."""
+    import tomllib
+
+    from mjsoft.spec import SpecError, spec_from_dict
+
+    text = reader.attachment("spec.toml").decode()
+    try:
+        return spec_from_dict(tomllib.loads(text))
+    except (tomllib.TOMLDecodeError, SpecError) as exc:
+        raise LogError(f"{reader.path}: its spec.toml does not load ({exc})") from None
+
+
+__all__ = ["ChannelInfo", "LogError", "LogReader", "States", "read_spec"]

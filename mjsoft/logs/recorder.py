@@ -1,6 +1,15 @@
-"""What a simulation logs each step: the streams a user of the hardware would record.
+"""What a simulation logs: every step, for re-simulation, and at a display rate, what a user views.
 
-Topics and their message types (mjsoft.logs.messages, foxglove schemas):
+Two kinds of stream, with different jobs and so different rates:
+
+Complete, every recorded step (what `mjsoft replay --check` re-simulates from):
+
+    /mujoco/state          MjStateBlock   blocks of consecutive steps: mj_getState(mjSTATE_FULLPHYSICS)
+                                          (time, qpos, qvel, act) and the controls that produced each
+    /mujoco/keyframe       MjKeyframe     exact restart points, mj_getState(mjSTATE_INTEGRATION): the
+                                          first recorded instant and any jump that no step explains
+
+At the display rate (DISPLAY_RATE Hz of simulated time by default), for plots and the 3D view:
 
     /actuators/command     Pressures      commanded gauge pressure (Pa)
     /actuators/pressure    Pressures      actual gauge pressure after the supply lag (Pa)
@@ -8,73 +17,316 @@ Topics and their message types (mjsoft.logs.messages, foxglove schemas):
     /segments              Segments       fitted curvature (1/m), arc length (m), bending plane (rad)
     /base/wrench           Wrench         arm on mount: force (N), torque (N m), world axes
     /tip/pose              foxglove.PoseInFrame, world frame
-    /mujoco/state          MjState        qpos, qvel, act, ctrl: enough to re-simulate
+    /tf                    foxglove.FrameTransforms  world -> every body (frame ids: body names)
+    /scene/actuators       foxglove.SceneUpdate      actuators as lines, coloured by pressure
+    /scene/arm             foxglove.SceneUpdate      plates, tubes, spacers, mount: once, frame-locked
+
+The display channels hold exactly what ArmSim's readings return at the instant they are taken
+(`sim.segment_shapes()`, `sim.base_wrench()`, ...), computed for a whole block of frames at
+once with the same functions (mjsoft.sim.shapes_from_sites, mount_wrench) and encoded with
+mjsoft.logs.wire; that is what keeps recording every step within a few microseconds.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+import math
+import time
+
+import mujoco
 import numpy as np
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 from mjsoft.logs import messages as msg
+from mjsoft.logs import wire
+from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene
 from mjsoft.logs.writer import LogWriter
-from mjsoft.sim import ArmSim
+from mjsoft.model import TIP_SITE, actuator_name
+from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites
+from mjsoft.spec import spec_hash
+
+S = mujoco.mjtState
+STATE_SPEC = int(S.mjSTATE_FULLPHYSICS)
+KEYFRAME_SPEC = int(S.mjSTATE_INTEGRATION)
+# Hz of simulated time. Each frame costs ~60 us (8 messages), so this is what sets the logging
+# overhead (benchmarks/bench_logs.py); 10 Hz is a fluid plot of the arm's motions (ramps of
+# seconds, pressure lag 150 ms, flows of 0.3-0.5 Hz) and a usable 3D replay.
+DISPLAY_RATE = 10.0
+BLOCK_ROWS = 256  # steps per /mujoco/state message (2 s at 8 ms)
+# Display frames are computed and written in batches of this many: the fits and encoders are
+# vectorized over the batch, so their fixed cost per call is shared (a killed run loses at most
+# this many frames; its state stream loses at most one block).
+FRAME_BATCH = 64
+
+STATE_TOPIC, KEYFRAME_TOPIC = "/mujoco/state", "/mujoco/keyframe"
+SCENE_TOPIC = "/scene/arm"
 
 TOPICS = {
+    STATE_TOPIC: msg.MjStateBlock,
+    KEYFRAME_TOPIC: msg.MjKeyframe,
     "/actuators/command": msg.Pressures,
     "/actuators/pressure": msg.Pressures,
     "/actuators/length": msg.TendonLengths,
     "/segments": msg.Segments,
     "/base/wrench": msg.Wrench,
     "/tip/pose": PoseInFrame,
-    "/mujoco/state": msg.MjState,
+    "/tf": FrameTransforms,
+    "/scene/actuators": SceneUpdate,
+    SCENE_TOPIC: SceneUpdate,
 }
+DISPLAY_TOPICS = [t for t in TOPICS if t not in (STATE_TOPIC, KEYFRAME_TOPIC, SCENE_TOPIC)]
 
 
-def _quat_from_matrix(rot: np.ndarray) -> np.ndarray:
-    import mujoco
+def model_digest(model: mujoco.MjModel) -> str:
+    """SHA-256 of the model's binary (MJB) form: equal digests, identical physics."""
+    buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, buffer)
+    return hashlib.sha256(buffer.tobytes()).hexdigest()
 
-    quat = np.empty(4)
-    mujoco.mju_mat2Quat(quat, rot.reshape(9))
-    return quat  # w, x, y, z
+
+def _vector_template(cls, field: str, n: int) -> wire.Template:
+    return wire.Template(lambda v, s, ns: cls(time=v[0], **{field: v[1:]}), n + 1)
+
+
+def _segments_template(n: int) -> wire.Template:
+    return wire.Template(lambda v, s, ns: msg.Segments(time=v[0], curvature=v[1:n + 1], arc_length=v[n + 1:2 * n + 1],
+                                                         bending_plane=v[2 * n + 1:]), 3 * n + 1)
+
+
+def _wrench_template() -> wire.Template:
+    def build(v, s, ns):
+        return msg.Wrench(time=v[0], force=msg.Vector3(x=v[1], y=v[2], z=v[3]),
+                          torque=msg.Vector3(x=v[4], y=v[5], z=v[6]))
+    return wire.Template(build, 7)
+
+
+def _pose_template() -> wire.Template:
+    def build(v, s, ns):
+        pose = PoseInFrame(frame_id="world")
+        pose.timestamp.seconds, pose.timestamp.nanos = s, ns
+        p, q = pose.pose.position, pose.pose.orientation
+        p.x, p.y, p.z = v[0:3]
+        q.w, q.x, q.y, q.z = v[3:7]
+        return pose
+    return wire.Template(build, 7)
 
 
 class Recorder:
-    """Writes the streams of one ArmSim to a LogWriter; call record() after each step to log."""
+    """Writes the streams of one ArmSim to a LogWriter; call record() after each step.
 
-    def __init__(self, sim: ArmSim, writer: LogWriter, every: int = 1):
-        if every < 1:
-            raise ValueError(f"every: must be >= 1 step, got {every}")
+    Every call logs the state (re-simulation needs every step: call record() after every step,
+    or after each run() before the controls change). The display channels are written at
+    `display_rate` Hz of simulated time, or at every `every`-th call if `every` is given, and
+    at any call with force=True. `control_spec` (mjtState bits) is what the run drives the model
+    with: the default, mjSTATE_CTRL, is the actuator commands; a task that also pushes with
+    xfrc_applied adds mjSTATE_XFRC_APPLIED so that re-simulation applies it too.
+    Buffered data is written every `block` steps and when the writer closes.
+    """
+
+    def __init__(self, sim: ArmSim, writer: LogWriter, every: int | None = None,
+                 display_rate: float = DISPLAY_RATE, control_spec: int = int(S.mjSTATE_CTRL),
+                 block: int = BLOCK_ROWS):
+        if every is not None and every < 1:
+            raise ValueError(f"every: must be >= 1 call, got {every}")
+        if not display_rate > 0:
+            raise ValueError(f"display_rate: must be > 0 Hz, got {display_rate}")
+        if control_spec & ~int(S.mjSTATE_USER) or not control_spec:
+            raise ValueError("control_spec: must be a non-empty combination of mjSTATE_USER bits")
+        if writer.spec_hash != spec_hash(sim.spec):
+            raise ValueError(f"the log's spec ({writer.spec_hash}) is not the simulated arm's "
+                             f"({spec_hash(sim.spec)}): give LogWriter the sim's spec")
         self.sim, self.writer, self.every = sim, writer, every
+        self.display_rate, self.control_spec, self.block = float(display_rate), int(control_spec), int(block)
+        m = sim.model
+        self._dt = float(m.opt.timestep)
+        self._n_state = mujoco.mj_stateSize(m, STATE_SPEC)
+        self._n_control = mujoco.mj_stateSize(m, self.control_spec)
+        # mj_getState orders by bit: with no plugin or plasticity state, FULLPHYSICS | controls is
+        # [time qpos qvel act history | controls], one call instead of two.
+        self._one_call = mujoco.mj_stateSize(m, int(S.mjSTATE_PLUGIN | S.mjSTATE_PLASTIC)) == 0
+        self._rows = np.empty((self.block, self._n_state + self._n_control))
+        self._n_rows = 0
+        self._first_row = 0  # global index of self._rows[0]
+        self._last_time: float | None = None
         self._calls = 0
-        self._step = 0
+        self._next_frame = -math.inf
+        self._frames: list[tuple] = []
+        self._scene_written = False
+
+        self._tendons = np.array([t for seg in sim._tendons for t in seg], dtype=np.intp)
+        self._lines = ActuatorLinesTemplate(m, sim.spec)
+        tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, TIP_SITE)
+        n_markers = len(sim.marker_sites)
+        self._site_ids = np.concatenate([sim.marker_sites, self._lines.site_ids, [tip]]).astype(np.intp)
+        self._mat_ids = np.concatenate([sim.first_marker_sites, [tip]]).astype(np.intp)
+        self._split = (n_markers, n_markers + len(self._lines.site_ids))
+        self._base = sim._base_body
+        self._mount = np.array(sim.spec.base.position, dtype=float)
+        nu, nseg = m.nu, sim.spec.n_segments
+        self._transforms = TransformsTemplate(m)
+        self._templates = {
+            "/actuators/command": _vector_template(msg.Pressures, "pressure", nu),
+            "/actuators/pressure": _vector_template(msg.Pressures, "pressure", nu),
+            "/actuators/length": _vector_template(msg.TendonLengths, "length", nu),
+            "/segments": _segments_template(nseg),
+            "/base/wrench": _wrench_template(),
+            "/tip/pose": _pose_template(),
+        }
         for topic, cls in TOPICS.items():
             writer.channel(topic, cls)
+        writer.add_metadata("mjsoft.recorder", {
+            "state_spec": STATE_SPEC, "control_spec": self.control_spec, "keyframe_spec": KEYFRAME_SPEC,
+            "state_size": self._n_state, "control_size": self._n_control,
+            "nq": m.nq, "nv": m.nv, "na": m.na, "nu": m.nu, "timestep": self._dt,
+            "integrator": mujoco.mjtIntegrator(m.opt.integrator).name,
+            "display_rate": self.display_rate, "every": "" if every is None else every,
+            "model_sha256": model_digest(m),
+            "actuators": json.dumps([actuator_name(i, k) for i, seg in enumerate(sim.spec.segments)
+                                     for k in range(seg.n_actuators)]),
+            "bodies": json.dumps(self._transforms.names),
+        })
+        self._wall = [None, None]  # perf_counter at the first and the last record
+        writer.on_close(self._finish)
+
+    # --- the hot path ------------------------------------------------------------------------
 
     def record(self, force: bool = False) -> None:
-        """Log the current instant (every `every`-th call, or now if `force`)."""
+        """Log the current instant: its state always, the display channels when one is due."""
+        sim = self.sim
+        m, d = sim.model, sim.data
+        t = d.time
         call = self._calls
         self._calls += 1
-        if not force and call % self.every:
+        last = self._last_time
+        self._wall[1] = time.perf_counter()
+        if last is None:
+            self._wall[0] = self._wall[1]
+            self._keyframe("start")
+        elif t > last:
+            steps = (t - last) / self._dt
+            if abs(steps - round(steps)) > 1e-6:
+                self._keyframe(f"time advanced {t - last:.9g} s, not a whole number of {self._dt:g} s steps")
+        elif self._same_instant():
+            return self._maybe_frame(t, call, force)  # nothing new to log but, perhaps, a frame
+        else:
+            self._keyframe("state changed without a step" if t == last else "time went back")
+        self._last_time = t
+        row = self._rows[self._n_rows]
+        if self._one_call:
+            mujoco.mj_getState(m, d, row, STATE_SPEC | self.control_spec)
+        else:
+            self._get_row(row)
+        self._n_rows += 1
+        self._maybe_frame(t, call, force)
+        if self._n_rows == self.block:
+            self._flush_states()
+
+    def _maybe_frame(self, t: float, call: int, force: bool) -> None:
+        if self.every is not None:
+            due = call % self.every == 0
+        else:
+            due = t >= self._next_frame
+        if not (due or force):
             return
-        sim, w, t = self.sim, self.writer, self.sim.time
-        d = sim.data
-        w.write("/mujoco/state", msg.MjState(time=t, qpos=d.qpos, qvel=d.qvel, act=d.act, ctrl=d.ctrl, step=call), t)
-        w.write("/actuators/command", msg.Pressures(time=t, pressure=d.ctrl), t)
-        w.write("/actuators/pressure", msg.Pressures(time=t, pressure=d.act), t)
-        w.write("/actuators/length", msg.TendonLengths(time=t, length=sim.tendon_lengths()), t)
-        shapes = sim.segment_shapes()
-        w.write("/segments", msg.Segments(time=t, curvature=shapes.curvature, arc_length=shapes.arc_length,
-                                          bending_plane=shapes.bending_plane), t)
-        wrench = sim.base_wrench()
-        w.write("/base/wrench", msg.Wrench(time=t, force=msg.Vector3(x=wrench.force[0], y=wrench.force[1],
-                                                                       z=wrench.force[2]),
-                                            torque=msg.Vector3(x=wrench.torque[0], y=wrench.torque[1],
-                                                               z=wrench.torque[2])), t)
-        pos, rot = sim.tip_pose()
-        pose = PoseInFrame(frame_id="world")
-        pose.timestamp.FromNanoseconds(int(round(t * 1e9)))
-        pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = pos
-        q = _quat_from_matrix(rot)
-        pose.pose.orientation.w, pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z = q
-        w.write("/tip/pose", pose, t)
+        if self.every is None:
+            period = 1.0 / self.display_rate
+            # The next frame on the grid of display periods, so frames stay evenly spaced in time.
+            self._next_frame = (math.floor(t / period + 1e-9) + 1) * period - 1e-9
+        d = self.sim.data
+        self._frames.append((t, d.ctrl.copy(), d.act.copy(), d.ten_length[self._tendons],
+                             d.site_xpos[self._site_ids], d.site_xmat[self._mat_ids],
+                             self.sim.weld_generalized_force(), d.xmat[self._base].copy(),
+                             d.xpos[self._base].copy(), d.xpos[1:].copy(), d.xquat[1:].copy()))
+        if len(self._frames) >= FRAME_BATCH:
+            self._flush_frames()
+
+    def _get_row(self, row: np.ndarray) -> None:
+        m, d = self.sim.model, self.sim.data
+        if self._one_call:
+            mujoco.mj_getState(m, d, row, STATE_SPEC | self.control_spec)
+        else:
+            mujoco.mj_getState(m, d, row[:self._n_state], STATE_SPEC)
+            mujoco.mj_getState(m, d, row[self._n_state:], self.control_spec)
+
+    def _same_instant(self) -> bool:
+        """Called again at the time of the last row: true when neither state nor controls changed."""
+        now = np.empty(self._n_state + self._n_control)
+        self._get_row(now)
+        last = self._rows[self._n_rows - 1] if self._n_rows else self._last_row
+        return bool(np.array_equal(now, last, equal_nan=True))
+
+    def _keyframe(self, reason: str) -> None:
+        m, d = self.sim.model, self.sim.data
+        state = np.empty(mujoco.mj_stateSize(m, KEYFRAME_SPEC))
+        mujoco.mj_getState(m, d, state, KEYFRAME_SPEC)
+        row = self._first_row + self._n_rows  # the state row this call is about to write
+        data = (wire.double_field(1, d.time) + wire.int_field(2, KEYFRAME_SPEC) + wire.packed_doubles(3, state)
+                + wire.string_field(4, reason) + wire.int_field(5, row))
+        self.writer.write_serialized(KEYFRAME_TOPIC, data, d.time)
+
+    # --- writing ------------------------------------------------------------------------------
+
+    def _finish(self) -> None:
+        self.flush()
+        first, last = self._wall
+        self.writer.add_metadata("mjsoft.recorder.end", {
+            "rows": self._first_row, "calls": self._calls,
+            "wall_s": "" if first is None else f"{last - first:.6f}",
+        })
+
+    def flush(self) -> None:
+        """Write the buffered steps and display frames."""
+        self._flush_states()
+        self._flush_frames()
+
+    def _flush_states(self) -> None:
+        n = self._n_rows
+        if n:
+            rows = self._rows[:n]
+            self._last_row = rows[-1].copy()
+            data = (wire.double_field(1, rows[0, 0]) + wire.int_field(2, n) + wire.int_field(3, STATE_SPEC)
+                    + wire.int_field(4, self.control_spec)
+                    + wire.packed_doubles(5, rows[:, :self._n_state]) + wire.packed_doubles(6, rows[:, self._n_state:])
+                    + wire.int_field(7, self._first_row))
+            self.writer.write_serialized(STATE_TOPIC, data, rows[0, 0])
+            self._first_row += n
+            self._n_rows = 0
+
+    def _flush_frames(self) -> None:
+        if self._frames:
+            frames, self._frames = self._frames, []
+            self._write_frames(frames)
+
+    def _write_frames(self, frames: list[tuple]) -> None:
+        w, spec = self.writer, self.sim.spec
+        time, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = (
+            np.array(column) for column in zip(*frames))
+        stamps = np.round(time * 1e9).astype(np.int64)
+        if not self._scene_written:
+            w.write(SCENE_TOPIC, arm_scene(self.sim.model, int(stamps[0])), time[0])
+            self._scene_written = True
+        a, b = self._split
+        with np.errstate(all="ignore"):  # a diverged run still logs (NaN) up to where it failed
+            shapes = shapes_from_sites(spec, sites[:, :a], mats[:, :-1])
+            force, torque = mount_wrench(weld, base_mat, base_pos, self._mount)
+        tip_quat = np.empty((len(time), 4))
+        for i, mat in enumerate(mats[:, -1]):
+            mujoco.mju_mat2Quat(tip_quat[i], mat)
+        t = time[:, None]
+        values = {
+            "/actuators/command": np.hstack([t, ctrl]),
+            "/actuators/pressure": np.hstack([t, act]),
+            "/actuators/length": np.hstack([t, length]),
+            "/segments": np.hstack([t, shapes.curvature, shapes.arc_length, shapes.bending_plane]),
+            "/base/wrench": np.hstack([t, force, torque]),
+            "/tip/pose": np.hstack([sites[:, -1], tip_quat]),
+        }
+        encoded = {topic: self._templates[topic].encode_many(v, stamps) for topic, v in values.items()}
+        encoded["/tf"] = self._transforms.encode_many(body_pos, body_quat, stamps)
+        encoded["/scene/actuators"] = self._lines.encode_many(sites[:, a:b], act, stamps)
+        for k, when in enumerate(time.tolist()):
+            for topic in DISPLAY_TOPICS:
+                w.write_serialized(topic, encoded[topic][k], when)

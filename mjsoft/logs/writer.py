@@ -25,8 +25,14 @@ from mcap_protobuf.schema import register_schema
 import mjsoft
 from mjsoft.spec import ArmSpec, spec_hash, spec_to_toml
 
-LOG_FORMAT = 1  # bumped whenever a channel's meaning or schema changes incompatibly
+# Bumped whenever a channel's meaning or schema changes incompatibly. 1: one MjState message per
+# step; 2: MjStateBlock + MjKeyframe, display channels at a display rate, Foxglove scene and tf.
+LOG_FORMAT = 2
 PROFILE = "mjsoft"
+# Chunk compression. The state stream is doubles that compress little (about 1.3-1.5x) whatever
+# the codec; lz4 does it at ~800 MB/s, zstd at ~150 MB/s, which at every step of a simulation
+# costs ~2 us against ~10 us (benchmarks/bench_logs.py). zstd makes files ~12 % smaller.
+COMPRESSION = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
 
 
 def versions() -> dict[str, str]:
@@ -51,21 +57,25 @@ class LogWriter:
 
     def __init__(self, path: str | Path, *, spec: ArmSpec, mjcf: str, command: str,
                  config: dict[str, Any] | None = None, seed: int | None = None,
-                 chunk_size: int = 1 << 20):
+                 chunk_size: int = 1 << 20, compression: str = "lz4"):
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.partial_path = self.path.with_name(self.path.name + ".partial")
         self._file = open(self.partial_path, "wb")
-        self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        if compression not in COMPRESSION:
+            raise ValueError(f"compression: must be one of {', '.join(COMPRESSION)}, got {compression!r}")
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression])
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
         self._channels: dict[str, int] = {}
+        self._before_close: list = []
         self._closed = False
+        self.spec_hash = spec_hash(spec)
         now = _dt.datetime.now(_dt.timezone.utc)
         self._writer.add_metadata("mjsoft.versions", versions())
         self._writer.add_metadata("mjsoft.run", {
             "command": command,
             "arm": spec.name,
-            "spec_hash": spec_hash(spec),
+            "spec_hash": self.spec_hash,
             "seed": "" if seed is None else str(seed),
             "config": json.dumps(config or {}, sort_keys=True, default=str),
             "started_utc": now.isoformat(),
@@ -92,6 +102,20 @@ class LogWriter:
         self._writer.add_message(channel_id=channel, log_time=stamp, data=message.SerializeToString(),
                                  publish_time=stamp)
 
+    def write_serialized(self, topic: str, data: bytes, time: float) -> None:
+        """Write an already encoded message on a topic registered with channel()."""
+        stamp = int(round(time * 1e9))
+        self._writer.add_message(channel_id=self._channels[topic], log_time=stamp, data=data, publish_time=stamp)
+
+    def on_close(self, callback) -> None:
+        """Call `callback()` before the file is finished (or abandoned): recorders flush their buffers."""
+        self._before_close.append(callback)
+
+    def _run_before_close(self) -> None:
+        callbacks, self._before_close = self._before_close, []
+        for callback in callbacks:
+            callback()
+
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._writer.add_metadata(name, {k: str(v) for k, v in data.items()})
 
@@ -99,6 +123,7 @@ class LogWriter:
         """Finish the file and move it to its final name."""
         if self._closed:
             return self.path
+        self._run_before_close()
         if summary:
             self.add_metadata("mjsoft.summary", {k: json.dumps(v, default=str) for k, v in summary.items()})
         self._writer.finish()
@@ -110,10 +135,22 @@ class LogWriter:
         return self.path
 
     def abandon(self) -> None:
-        """Stop writing after a failure: keep the .partial file (its prefix is readable) and say so."""
-        if not self._closed:
+        """Stop writing after a failure: keep what was produced in the .partial file, unfinished.
+
+        Buffered data (a recorder's last steps, the chunk in progress) is written first, so the
+        file's readable prefix ends where the run did; the file has no summary and keeps its
+        .partial name, so it is never taken for a finished log.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._run_before_close()
+            self._writer.flush()
+        except Exception:  # noqa: BLE001 - the failure that led here matters more than one in salvaging
+            pass
+        finally:
             self._file.close()
-            self._closed = True
 
     def __enter__(self):
         return self
