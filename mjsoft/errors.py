@@ -10,5 +10,9 @@ class UsageError(ValueError):
     """A bad command-line value; the message names the option."""
 
 
-USER_ERRORS = (SpecError, UnitError, LogError, UsageError, SimulationUnstable, FileNotFoundError,
-               IsADirectoryError, PermissionError)
+class MissingDependency(RuntimeError):
+    """An optional extra (or system library) a command needs is not installed; says what to install."""
+
+
+USER_ERRORS = (SpecError, UnitError, LogError, UsageError, MissingDependency, SimulationUnstable,
+               FileNotFoundError, IsADirectoryError, PermissionError)

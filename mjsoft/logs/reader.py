@@ -14,6 +14,7 @@ Reading is robust by construction:
 
 from __future__ import annotations
 
+import struct
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -38,8 +39,9 @@ class LogError(ValueError):
     """A file that is not a readable mjsoft log; the message names the file."""
 
 
+# What parsing damaged bytes raises, from mcap, zstd/lz4, struct and protobuf alike.
 _DAMAGE = (McapError, CRCValidationError, DecodeError, ValueError, KeyError, IndexError, OSError, EOFError,
-           UnicodeDecodeError, MemoryError, OverflowError)
+           UnicodeDecodeError, MemoryError, OverflowError, struct.error, TypeError, RuntimeError)
 
 
 @dataclass(frozen=True)
@@ -183,6 +185,18 @@ class LogReader:
         length = int.from_bytes(header[1:9], "little")
         return start + 9 + length > self.size
 
+    def _locate_damage(self, exc: BaseException) -> str:
+        """The message for damage met through the index: which chunk, at which byte."""
+        with open(self.path, "rb") as f:
+            for index in sorted(self._summary.chunk_indexes, key=lambda i: i.chunk_start_offset):
+                f.seek(index.chunk_start_offset + 9)
+                try:
+                    breakup_chunk(Chunk.read(ReadDataStream(f)), validate_crc=True)
+                except _DAMAGE as inner:
+                    return (f"{self.path}: damaged chunk at byte {index.chunk_start_offset:,} of {self.size:,} "
+                            f"({_describe(inner)})")
+        return f"{self.path}: damaged ({_describe(exc)})"
+
     def _recognise_format(self) -> tuple[int | None, str]:
         versions = self.metadata().get("mjsoft.versions")
         if versions is None:
@@ -252,7 +266,7 @@ class LogReader:
                 try:
                     yield from reader.iter_messages(topics=topics, log_time_order=True)
                 except _DAMAGE as exc:
-                    raise LogError(f"{self.path}: damaged ({_describe(exc)})") from None
+                    raise LogError(self._locate_damage(exc)) from None
             return
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
@@ -274,7 +288,11 @@ class LogReader:
         for schema, channel, message in self._raw(topics):
             decode = decoders.get(channel.id)
             if decode is None:
-                decode = self._decoders.decoder_for(channel.message_encoding, schema)
+                try:
+                    decode = self._decoders.decoder_for(channel.message_encoding, schema)
+                except _DAMAGE as exc:
+                    raise LogError(f"{self.path}: damaged schema {schema.name if schema else '?'} of "
+                                   f"{channel.topic} ({_describe(exc)})") from None
                 if decode is None:
                     raise LogError(f"{self.path}: cannot decode topic {channel.topic} "
                                    f"(encoding {channel.message_encoding!r})")

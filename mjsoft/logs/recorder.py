@@ -181,7 +181,7 @@ class Recorder:
             "state_spec": STATE_SPEC, "control_spec": self.control_spec, "keyframe_spec": KEYFRAME_SPEC,
             "state_size": self._n_state, "control_size": self._n_control,
             "nq": m.nq, "nv": m.nv, "na": m.na, "nu": m.nu, "timestep": self._dt,
-            "integrator": mujoco.mjtIntegrator(m.opt.integrator).name,
+            "integrator": mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower(),
             "display_rate": self.display_rate, "every": "" if every is None else every,
             "model_sha256": model_digest(m),
             "actuators": json.dumps([actuator_name(i, k) for i, seg in enumerate(sim.spec.segments)

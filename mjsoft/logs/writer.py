@@ -13,6 +13,7 @@ import json
 import os
 import platform
 import sys
+from time import monotonic as _clock
 from pathlib import Path
 from typing import Any
 
@@ -57,17 +58,21 @@ class LogWriter:
 
     def __init__(self, path: str | Path, *, spec: ArmSpec, mjcf: str, command: str,
                  config: dict[str, Any] | None = None, seed: int | None = None,
-                 chunk_size: int = 1 << 20, compression: str = "lz4"):
+                 chunk_size: int = 1 << 20, compression: str = "lz4", flush_interval: float = 2.0):
+        if compression not in COMPRESSION:
+            raise ValueError(f"compression: must be one of {', '.join(COMPRESSION)}, got {compression!r}")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.partial_path = self.path.with_name(self.path.name + ".partial")
         self._file = open(self.partial_path, "wb")
-        if compression not in COMPRESSION:
-            raise ValueError(f"compression: must be one of {', '.join(COMPRESSION)}, got {compression!r}")
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression])
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
         self._channels: dict[str, int] = {}
         self._before_close: list = []
+        # A chunk is written when full (chunk_size) or when this many wall-clock seconds have passed
+        # since the last one, so a killed run loses at most a few seconds of its log.
+        self.flush_interval = flush_interval
+        self._last_flush = _clock()
         self._closed = False
         self.spec_hash = spec_hash(spec)
         now = _dt.datetime.now(_dt.timezone.utc)
@@ -98,14 +103,23 @@ class LogWriter:
         channel = self._channels.get(topic)
         if channel is None:
             channel = self.channel(topic, type(message))
-        stamp = int(round(time * 1e9))
-        self._writer.add_message(channel_id=channel, log_time=stamp, data=message.SerializeToString(),
-                                 publish_time=stamp)
+        self._add(channel, message.SerializeToString(), time)
 
     def write_serialized(self, topic: str, data: bytes, time: float) -> None:
         """Write an already encoded message on a topic registered with channel()."""
+        self._add(self._channels[topic], data, time)
+
+    def _add(self, channel: int, data: bytes, time: float) -> None:
         stamp = int(round(time * 1e9))
-        self._writer.add_message(channel_id=self._channels[topic], log_time=stamp, data=data, publish_time=stamp)
+        self._writer.add_message(channel_id=channel, log_time=stamp, data=data, publish_time=stamp)
+        if _clock() - self._last_flush > self.flush_interval:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the chunk in progress to the file now (it stays unfinished, .partial, until close)."""
+        self._writer.flush()
+        self._file.flush()
+        self._last_flush = _clock()
 
     def on_close(self, callback) -> None:
         """Call `callback()` before the file is finished (or abandoned): recorders flush their buffers."""

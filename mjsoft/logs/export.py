@@ -1,0 +1,124 @@
+"""Export a log's channels to arrays for analysis: NumPy .npz (always) or Parquet (with pyarrow).
+
+- .npz: for each topic, `<topic>/<field>` arrays with one row per message (the state stream:
+  one row per step), e.g. `segments/curvature` (n, segments), `segments/time` (n,); and
+  `meta/spec.toml`, `meta/run` (JSON) so the file stands on its own.
+- .parquet: one table, one row per distinct time stamp (nanoseconds) of the chosen topics,
+  columns `<topic>/<field>` and `<topic>/<field>/<i>` for vectors; a topic sampled at other
+  instants (the state stream at every step, display channels at the display rate) is empty
+  (null) there. Spec and run metadata go in the file's key-value metadata.
+
+Topics without numbers (the scene, the transforms) are left out unless asked for by name.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from mjsoft.errors import MissingDependency, UsageError
+from mjsoft.logs.reader import LogError, LogReader
+
+SKIPPED_BY_DEFAULT = ("/scene/arm", "/scene/actuators", "/tf", "/mujoco/keyframe")
+FORMATS = (".npz", ".parquet")
+
+
+def export(reader: LogReader, out: str | Path, topics: list[str] | None = None,
+           start: float | None = None, end: float | None = None) -> tuple[Path, dict[str, int]]:
+    """Write the chosen topics (default: every numeric one) between start and end (s, inclusive).
+
+    Returns the path written and the number of rows kept per topic.
+    """
+    out = Path(out)
+    if out.suffix not in FORMATS:
+        raise UsageError(f"--export: {out}: the file name must end in .npz or .parquet")
+    if start is not None and end is not None and end < start:
+        raise UsageError(f"--end ({end:g} s) is before --start ({start:g} s)")
+    available = [c.topic for c in reader.channels()]
+    if topics:
+        unknown = [t for t in topics if t not in available]
+        if unknown:
+            raise UsageError(f"--topics: {', '.join(unknown)} not in the log (topics: {', '.join(available)})")
+        chosen = list(topics)
+    else:
+        chosen = [t for t in available if t not in SKIPPED_BY_DEFAULT]
+    tables: dict[str, dict[str, np.ndarray]] = {}
+    for topic in chosen:
+        columns = reader.arrays(topic)
+        # Compare integer nanoseconds, as the log stamps them, so that every topic cuts the same rows.
+        stamp = np.rint(columns["time"] * 1e9)
+        keep = np.ones(len(stamp), dtype=bool)
+        if start is not None:
+            keep &= stamp >= np.rint(start * 1e9)
+        if end is not None:
+            keep &= stamp <= np.rint(end * 1e9)
+        tables[topic] = {name: values[keep] for name, values in columns.items()
+                         if values.dtype != object}
+    meta = _metadata(reader)
+    if out.suffix == ".npz":
+        _write_npz(out, tables, meta)
+    else:
+        _write_parquet(out, tables, meta)
+    return out, {topic: len(t["time"]) for topic, t in tables.items()}
+
+
+def _metadata(reader: LogReader) -> dict[str, str]:
+    meta = {"log": str(reader.path), "run": json.dumps(reader.run()),
+            "versions": json.dumps(reader.metadata().get("mjsoft.versions", {}))}
+    try:
+        meta["spec.toml"] = reader.attachment("spec.toml").decode()
+    except LogError:
+        pass
+    return meta
+
+
+def _key(topic: str) -> str:
+    return topic.strip("/")
+
+
+def _atomic(out: Path, write) -> None:
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp")
+    try:
+        with open(tmp, "wb") as f:
+            write(f)
+        os.replace(tmp, out)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_npz(out: Path, tables, meta) -> None:
+    arrays = {f"{_key(topic)}/{name}": values for topic, columns in tables.items() for name, values in columns.items()}
+    arrays.update({f"meta/{k}": np.array(v) for k, v in meta.items()})
+    _atomic(out, lambda f: np.savez_compressed(f, **arrays))
+
+
+def _write_parquet(out: Path, tables, meta) -> None:
+    try:
+        import pyarrow as pa
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise MissingDependency("Parquet export needs pyarrow: pip install 'mjsoft[parquet]' "
+                                "(or export to .npz, which needs nothing more)") from None
+    stamps = {topic: np.rint(columns["time"] * 1e9).astype(np.int64) for topic, columns in tables.items()}
+    all_stamps = np.unique(np.concatenate(list(stamps.values()))) if stamps else np.zeros(0, np.int64)
+    fields = {"time": pa.array(all_stamps * 1e-9)}
+    for topic, columns in tables.items():
+        rows = np.searchsorted(all_stamps, stamps[topic])
+        present = np.zeros(len(all_stamps), dtype=bool)
+        present[rows] = True
+        for name, values in columns.items():
+            if name == "time":
+                continue
+            flat = values.reshape(len(values), -1)
+            for i in range(flat.shape[1]):
+                column = np.full(len(all_stamps), np.nan)
+                column[rows] = flat[:, i]
+                label = f"{_key(topic)}/{name}" + (f"/{i}" if values.ndim > 1 else "")
+                fields[label] = pa.array(column, mask=~present)
+    table = pa.table(fields).replace_schema_metadata({f"mjsoft.{k}": v for k, v in meta.items()})
+    _atomic(out, lambda f: pq.write_table(table, f, compression="zstd"))

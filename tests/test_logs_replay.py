@@ -1,0 +1,232 @@
+"""Re-simulation, export and rendering of logs, and the `mjsoft replay` command."""
+
+from __future__ import annotations
+
+import json
+
+import mujoco
+import numpy as np
+import pytest
+
+from logs_support import demo_log, record_run  # noqa: F401 - demo_log is a fixture
+from mjsoft.cli import main
+from mjsoft.logs import LogReader, LogWriter, Recorder
+from mjsoft.logs.export import export
+from mjsoft.logs.replay import check
+from mjsoft.model import arm_mjcf
+from mjsoft.reference import load_arm
+from mjsoft.sim import ArmSim
+from mjsoft.units import PSI
+
+
+def _writer(path, spec):
+    return LogWriter(path, spec=spec, mjcf=arm_mjcf(spec), command="test")
+
+
+# --- re-simulation -----------------------------------------------------------------------------
+
+
+def test_check_reproduces_every_state_bit_for_bit(demo_log):
+    for method in ("rollout", "loop"):
+        result = check(demo_log[0], method=method)
+        assert result.largest == 0.0 and result.worst_row is None, method
+        assert result.steps == 600 and result.rows == 601 and result.keyframes == 1
+        assert result.model_identical is True
+
+
+def test_check_across_resets_settling_and_multi_step_records(tmp_path):
+    """A settled start, record() after run() of many steps, a reset that sends time back."""
+    spec = load_arm("80-65-35")
+    sim = ArmSim(spec)
+    sim.reset(settle=True)
+    writer = _writer(tmp_path / "jumps.mcap", spec)
+    recorder = Recorder(sim, writer)
+    for k in range(40):
+        sim.set_pressure(1, k % 2, 4 * PSI * (k % 5))
+        sim.run(0.04 * (1 + k % 3))  # 5, 10 or 15 steps between records
+        recorder.record()
+    sim.reset()
+    recorder.record()
+    for k in range(30):
+        sim.set_pressure(0, 0, 6 * PSI)
+        sim.step()
+        recorder.record()
+    writer.close()
+    reader = LogReader(writer.path)
+    keyframes = reader.states().keyframes
+    assert [k[4] for k in keyframes] == ["start", "time went back"]
+    assert keyframes[0][1] > 0  # the settled state, not the reset one
+    result = check(reader)
+    assert result.largest == 0.0 and result.keyframes == 2 and result.rows == 71
+
+
+def test_check_finds_a_model_changed_after_the_log_was_started(tmp_path, capsys):
+    """What the check is for: a run that the logged spec does not explain is caught."""
+    spec = load_arm("80-65-50")
+    sim = ArmSim(spec)
+    sim.model.dof_damping[10] *= 1.5  # the run no longer matches its spec
+    writer = _writer(tmp_path / "changed.mcap", spec)
+    recorder = Recorder(sim, writer)
+    for _ in range(200):
+        sim.set_pressure(0, 0, 8 * PSI)
+        sim.step()
+        recorder.record()
+    writer.close()
+    result = check(writer.path)
+    assert result.model_identical is False and result.largest > 1e-9
+    assert any("differs" in note for note in result.notes)
+    assert main(["replay", str(writer.path), "--check"]) == 1
+    out = capsys.readouterr()
+    assert "check FAILED" in out.out and "DIFFERS" in out.out
+
+
+def test_applied_forces_replay_when_logged_as_controls(tmp_path):
+    spec = load_arm("80")
+    body = 3
+    results = {}
+    for name, control_spec in (("ctrl", mujoco.mjtState.mjSTATE_CTRL),
+                               ("ctrl+xfrc", mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED)):
+        sim = ArmSim(spec)
+        writer = _writer(tmp_path / f"{name}.mcap", spec)
+        recorder = Recorder(sim, writer, control_spec=int(control_spec))
+        for k in range(120):
+            sim.data.xfrc_applied[body, 0] = 0.05 * np.sin(k / 10)  # a current pushing on one plate
+            sim.step()
+            recorder.record()
+        writer.close()
+        results[name] = check(writer.path).largest
+    assert results["ctrl+xfrc"] == 0.0
+    assert results["ctrl"] > 1e-6  # forces outside the logged controls cannot be replayed
+
+
+def test_check_is_at_least_as_fast_as_the_simulation(demo_log):
+    """Timing on a shared machine is noisy: compare the best of three of each, same process."""
+    import time
+
+    spec = load_arm("80-65-50")
+    controls = LogReader(demo_log[0]).states().control
+    sim_times, check_times = [], []
+    for _ in range(3):
+        sim = ArmSim(spec)
+        start = time.perf_counter()
+        for row in controls[1:]:
+            sim.data.ctrl[:] = row
+            sim.step()
+        sim_times.append(time.perf_counter() - start)
+        check_times.append(check(demo_log[0]).wall)
+    # The margin only absorbs timer noise; benchmarks/bench_logs.py measures the ratio properly.
+    assert min(check_times) <= 1.25 * min(sim_times)
+
+
+# --- export ------------------------------------------------------------------------------------
+
+
+def test_npz_export_holds_the_chosen_window(demo_log, tmp_path):
+    path, live = demo_log
+    out, counts = export(LogReader(path), tmp_path / "run.npz", ["/segments", "/mujoco/state"], start=1.0, end=2.0)
+    data = np.load(out)
+    t = data["segments/time"]
+    assert t.min() >= 1.0 - 1e-9 and t.max() <= 2.0 + 1e-9 and counts["/segments"] == len(t) == 11
+    assert data["segments/curvature"].shape == (11, 3)
+    steps = data["mujoco/state/time"]
+    assert len(steps) == 126 and steps[0] == pytest.approx(1.0) and steps[-1] == pytest.approx(2.0)
+    np.testing.assert_array_equal(data["mujoco/state/qpos"][0], live[steps[0]]["qpos"])
+    assert "80-65-50" in str(data["meta/spec.toml"]) and json.loads(str(data["meta/run"]))["seed"] == "7"
+
+
+def test_parquet_export_joins_topics_on_time(demo_log, tmp_path):
+    pq = pytest.importorskip("pyarrow.parquet", reason="Parquet export is the optional extra mjsoft[parquet]")
+    path, _ = demo_log
+    reader = LogReader(path)
+    out, _ = export(reader, tmp_path / "run.parquet", ["/segments", "/base/wrench", "/mujoco/state"])
+    table = pq.read_table(out).to_pydict()
+    assert len(table["time"]) == 601  # frames fall on recorded steps: the union is the steps
+    curvature = np.array(table["segments/curvature/0"], dtype=float)
+    sampled = ~np.isnan(curvature)
+    assert sampled.sum() == len(reader.arrays("/segments")["time"])
+    np.testing.assert_array_equal(curvature[sampled], reader.arrays("/segments")["curvature"][:, 0])
+    assert not np.isnan(np.array(table["mujoco/state/qpos/0"], dtype=float)).any()
+    meta = pq.read_schema(out).metadata
+    assert b"mjsoft.spec.toml" in meta
+
+
+def test_export_errors_name_the_option(demo_log, tmp_path, capsys):
+    assert main(["replay", str(demo_log[0]), "--export", str(tmp_path / "x.csv")]) == 2
+    assert "--export" in capsys.readouterr().err
+    assert main(["replay", str(demo_log[0]), "--export", str(tmp_path / "x.npz"), "--topics", "/nope"]) == 2
+    assert "--topics: /nope not in the log" in capsys.readouterr().err
+
+
+# --- rendering ---------------------------------------------------------------------------------
+
+
+def _rendering_available() -> str | None:
+    """Why rendering cannot be tested here, or None."""
+    try:
+        import av  # noqa: F401
+    except ImportError:
+        return "PyAV is not installed (pip install 'mjsoft[video]')"
+    from mjsoft.errors import MissingDependency
+    from mjsoft.logs.render import open_gl_context
+
+    try:
+        _, context = open_gl_context(32, 32)
+        context.free()
+    except MissingDependency as exc:
+        return str(exc)
+    return None
+
+
+def test_video_of_a_log(demo_log, tmp_path):
+    reason = _rendering_available()
+    if reason:
+        pytest.skip(f"no offscreen rendering: {reason}")
+    import av
+
+    from mjsoft.logs.render import View, render_video
+
+    out, frames, _ = render_video(demo_log[0], tmp_path / "run.mp4", speed=4.0, fps=5, start=0.0, end=4.0,
+                                  view=View(width=96, height=64))
+    assert frames == 6  # 4 s of the run at x4 speed is 1 s of video at 5 fps: frames 0..5
+    with av.open(str(out)) as container:
+        decoded = [f.to_ndarray(format="rgb24") for f in container.decode(video=0)]
+    assert len(decoded) == 6 and decoded[0].shape == (64, 96, 3)
+    assert np.abs(decoded[-1].astype(int) - decoded[0].astype(int)).mean() > 0.5  # the arm moved
+
+
+def test_video_without_pyav_says_what_to_install(demo_log, tmp_path, monkeypatch, capsys):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_av(name, *args, **kwargs):
+        if name == "av":
+            raise ImportError("No module named 'av'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_av)
+    assert main(["replay", str(demo_log[0]), "--video", str(tmp_path / "x.mp4")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'mjsoft[video]'" in err
+
+
+# --- the command ----------------------------------------------------------------------------
+
+
+def test_info_lists_duration_channels_arm_seed_versions(demo_log, capsys):
+    assert main(["replay", str(demo_log[0])]) == 0
+    out = capsys.readouterr().out
+    for text in ("finished log", "arm 80-65-50", "seed 7", "mujoco " + mujoco.__version__, "duration 4.800 s",
+                 "601 steps recorded at 8 ms (euler)", "/mujoco/state", "mjsoft.v1.MjStateBlock",
+                 "foxglove.SceneUpdate", "log format 2"):
+        assert text in out, text
+
+
+def test_demo_log_opens_with_its_scene_and_checks_to_zero(tmp_path, capsys):
+    log = tmp_path / "demo.mcap"
+    assert main(["demo", "--ramp", "1.0", "--hold", "0.2", "--rows", "2", "--log", str(log)]) == 0
+    capsys.readouterr()
+    reader = LogReader(log)
+    assert {"/scene/arm", "/tf", "/scene/actuators"} <= {c.topic for c in reader.channels()}
+    assert main(["replay", str(log), "--check"]) == 0
+    assert "largest deviation from the 276 logged states: 0 (bit for bit" in capsys.readouterr().out
