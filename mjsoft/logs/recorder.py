@@ -148,6 +148,10 @@ class Recorder:
         # [time qpos qvel act history | controls], one call instead of two.
         self._one_call = mujoco.mj_stateSize(m, int(S.mjSTATE_PLUGIN | S.mjSTATE_PLASTIC)) == 0
         self._rows = np.empty((self.block, self._n_state + self._n_control))
+        self._row_views = list(self._rows)  # indexing a list is ~5x cheaper than a 2-D array
+        self._row_spec = STATE_SPEC | self.control_spec
+        self._model, self._data = m, sim.data
+        self._per_step = 1.0 / self._dt
         self._n_rows = 0
         self._first_row = 0  # global index of self._rows[0]
         self._last_time: float | None = None
@@ -188,54 +192,53 @@ class Recorder:
                                      for k in range(seg.n_actuators)]),
             "bodies": json.dumps(self._transforms.names),
         })
-        self._wall = [None, None]  # perf_counter at the first and the last record
+        self._wall = [None]  # perf_counter at the first record
         writer.on_close(self._finish)
 
     # --- the hot path ------------------------------------------------------------------------
 
     def record(self, force: bool = False) -> None:
         """Log the current instant: its state always, the display channels when one is due."""
-        sim = self.sim
-        m, d = sim.model, sim.data
+        m, d = self._model, self._data
         t = d.time
         call = self._calls
         self._calls += 1
         last = self._last_time
-        self._wall[1] = time.perf_counter()
         if last is None:
-            self._wall[0] = self._wall[1]
+            self._wall[0] = time.perf_counter()
             self._keyframe("start")
         elif t > last:
-            steps = (t - last) / self._dt
+            steps = (t - last) * self._per_step
             if abs(steps - round(steps)) > 1e-6:
                 self._keyframe(f"time advanced {t - last:.9g} s, not a whole number of {self._dt:g} s steps")
         elif self._same_instant():
-            return self._maybe_frame(t, call, force)  # nothing new to log but, perhaps, a frame
+            if force or self._due(t, call):
+                self._capture(t)
+            return  # nothing new to log but, perhaps, a frame
         else:
             self._keyframe("state changed without a step" if t == last else "time went back")
         self._last_time = t
-        row = self._rows[self._n_rows]
+        n = self._n_rows
         if self._one_call:
-            mujoco.mj_getState(m, d, row, STATE_SPEC | self.control_spec)
+            mujoco.mj_getState(m, d, self._row_views[n], self._row_spec)
         else:
-            self._get_row(row)
-        self._n_rows += 1
-        self._maybe_frame(t, call, force)
-        if self._n_rows == self.block:
+            self._get_row(self._row_views[n])
+        self._n_rows = n + 1
+        if force or (t >= self._next_frame if self.every is None else call % self.every == 0):
+            self._capture(t)
+        if n + 1 == self.block:
             self._flush_states()
 
-    def _maybe_frame(self, t: float, call: int, force: bool) -> None:
-        if self.every is not None:
-            due = call % self.every == 0
-        else:
-            due = t >= self._next_frame
-        if not (due or force):
-            return
+    def _due(self, t: float, call: int) -> bool:
+        return t >= self._next_frame if self.every is None else call % self.every == 0
+
+    def _capture(self, t: float) -> None:
+        """Copy what the display channels of this instant need; they are computed in batches."""
         if self.every is None:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
             self._next_frame = (math.floor(t / period + 1e-9) + 1) * period - 1e-9
-        d = self.sim.data
+        d = self._data
         self._frames.append((t, d.ctrl.copy(), d.act.copy(), d.ten_length[self._tendons],
                              d.site_xpos[self._site_ids], d.site_xmat[self._mat_ids],
                              self.sim.weld_generalized_force(), d.xmat[self._base].copy(),
@@ -271,10 +274,11 @@ class Recorder:
 
     def _finish(self) -> None:
         self.flush()
-        first, last = self._wall
+        first = self._wall[0]
         self.writer.add_metadata("mjsoft.recorder.end", {
             "rows": self._first_row, "calls": self._calls,
-            "wall_s": "" if first is None else f"{last - first:.6f}",
+            # From the first record to the end of the last flush: what logging the run took.
+            "wall_s": "" if first is None else f"{time.perf_counter() - first:.6f}",
         })
 
     def flush(self) -> None:

@@ -113,8 +113,12 @@ def _stamp_marker(length: int) -> int:
     return 0 if length == 0 else 1 << (7 * (length - 1))
 
 
-def _varint_len(value: int) -> int:
-    return 0 if value == 0 else (value.bit_length() + 6) // 7
+_VARINT_LIMITS = np.array([1 << (7 * k) for k in range(10)], dtype=np.uint64)
+
+
+def _varint_lengths(values: np.ndarray) -> np.ndarray:
+    """Bytes of each value's varint, 0 for 0 (proto3 leaves zero fields out)."""
+    return np.searchsorted(_VARINT_LIMITS, np.asarray(values, dtype=np.uint64), side="right")
 
 
 class Template:
@@ -177,12 +181,13 @@ class Template:
         seconds = stamps // 1_000_000_000
         nanos = stamps % 1_000_000_000
         if self.stamped:
-            keys = [(_varint_len(s), _varint_len(n)) for s, n in zip(seconds.tolist(), nanos.tolist())]
+            codes = _varint_lengths(seconds) * 16 + _varint_lengths(nanos)
         else:
-            keys = [(1, 1)] * frames
+            codes = np.full(frames, 17)
         out: list[bytes] = [b""] * frames
-        for key in set(keys):
-            rows = np.arange(frames) if len(set(keys)) == 1 else np.array([i for i, k in enumerate(keys) if k == key])
+        for code in np.unique(codes).tolist():
+            key = (code // 16, code % 16)
+            rows = np.flatnonzero(codes == code)
             proto, index, byte_index, sec_index, nsec_index = self._shape(key)
             block = np.tile(proto, (len(rows), 1))
             block[:, byte_index] = np.ascontiguousarray(values[rows][:, index]).view(np.uint8).reshape(len(rows), -1)
@@ -193,6 +198,7 @@ class Template:
                     digits = (numbers[:, None] >> shifts) & 0x7F
                     digits[:, :-1] |= 0x80
                     block[:, positions] = np.tile(digits.astype(np.uint8), (1, groups))
-            for row, data in zip(rows.tolist(), block):
-                out[row] = data.tobytes()
+            raw, size = block.tobytes(), block.shape[1]
+            for k, row in enumerate(rows.tolist()):
+                out[row] = raw[k * size:(k + 1) * size]
         return out
