@@ -4,9 +4,10 @@
 
 What is measured (80-65-50 in water, Euler at 8 ms, actuator 0 ramped up and down, one core):
 
-- overhead: the same loop (set the command, step, record) with and without a Recorder, run
-  alternately `repeats` times in this process; the figure is the best run of each (the least
-  disturbed by other work on a shared machine), wall clock, writer open and close included.
+- overhead: the same loop (set the command, step, record) with and without a Recorder, in
+  rounds that run every configuration once in a shuffled order; the figure is the median over
+  rounds of each logged run against the unlogged run of its round, wall clock (and CPU time),
+  writer open and close included.
   "Full rate" is the default Recorder: the state of EVERY step on /mujoco/state (what re-
   simulation needs), the display channels at DISPLAY_RATE Hz of simulated time. Other display
   rates are shown for comparison, down to "every step" (display channels at every step too).
@@ -22,9 +23,12 @@ least as fast as the simulation.
 from __future__ import annotations
 
 import argparse
+import random
 import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 from mjsoft.logs import DISPLAY_RATE, LogReader, LogWriter, Recorder
 from mjsoft.logs.replay import check
@@ -37,10 +41,10 @@ SPEC = load_arm("80-65-50")
 MJCF = arm_mjcf(SPEC)
 
 
-def run(steps: int, path: Path | None, **recorder_options) -> float:
-    """Wall time of one run; with `path`, logged through a Recorder (open and close included)."""
+def run(steps: int, path: Path | None, **recorder_options) -> tuple[float, float]:
+    """(wall, CPU) seconds of one run; with `path`, logged through a Recorder (open and close included)."""
     sim = ArmSim(SPEC)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     recorder = writer = None
     if path is not None:
         writer = LogWriter(path, spec=SPEC, mjcf=MJCF, command="bench")
@@ -53,7 +57,7 @@ def run(steps: int, path: Path | None, **recorder_options) -> float:
             recorder.record()
     if writer is not None:
         writer.close()
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def overhead(steps: int, repeats: int, folder: Path) -> None:
@@ -64,65 +68,80 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
         "state every step + display 25 Hz": dict(display_rate=25.0),
         "state every step + display every step": dict(every=1),
     }
-    best = {name: float("inf") for name in configs}
+    # Runs of every configuration alternate, in a shuffled order each round, and each is compared
+    # with the unlogged run of its own round: on a machine shared with other work, load changes
+    # within seconds and only such paired ratios are stable. The median over rounds is reported.
+    rng = random.Random(0)
+    walls = {name: [] for name in configs}
+    cpus = {name: [] for name in configs}
     for _ in range(repeats):
-        for name, options in configs.items():
-            path = None if options is None else folder / "overhead.mcap"
-            best[name] = min(best[name], run(steps, path, **(options or {})))
-    base = best["no logging"]
+        order = list(configs)
+        rng.shuffle(order)
+        for name in order:
+            options = configs[name]
+            wall, cpu = run(steps, None if options is None else folder / "overhead.mcap", **(options or {}))
+            walls[name].append(wall)
+            cpus[name].append(cpu)
+    base_wall, base_cpu = np.array(walls["no logging"]), np.array(cpus["no logging"])
     size = (folder / "overhead.mcap").stat().st_size
-    print(f"\nLogging overhead, {steps} steps ({steps * SPEC.simulation.timestep:g} s simulated), best of {repeats}:")
-    print(f"  {'configuration':58s} {'us/step':>8s} {'overhead':>9s}")
-    for name, wall in best.items():
-        extra = "" if name == "no logging" else f"{(wall - base) / base * 100:8.1f}%"
-        print(f"  {name:58s} {wall / steps * 1e6:8.1f} {extra:>9s}")
-    full = best[f"full rate: state every step + display {DISPLAY_RATE:g} Hz (default)"]
-    print(f"  target: full rate <= 15 %: {'MET' if (full - base) / base <= 0.15 else 'NOT MET'} "
-          f"({(full - base) / base * 100:.1f} %); last log {size / 1e6:.2f} MB")
+    print(f"\nLogging overhead, {steps} steps ({steps * SPEC.simulation.timestep:g} s simulated) per run, "
+          f"{repeats} rounds; median over rounds of (logged / unlogged in the same round) - 1:")
+    print(f"  {'configuration':58s} {'us/step':>8s} {'wall':>8s} {'CPU':>8s}")
+    full = None
+    for name in configs:
+        per_step = np.median(walls[name]) / steps * 1e6
+        if name == "no logging":
+            print(f"  {name:58s} {per_step:8.1f}")
+            continue
+        wall = np.median(np.array(walls[name]) / base_wall - 1) * 100
+        cpu = np.median(np.array(cpus[name]) / base_cpu - 1) * 100
+        print(f"  {name:58s} {per_step:8.1f} {wall:7.1f}% {cpu:7.1f}%")
+        if "default" in name:
+            full = wall
+    print(f"  target: full rate <= 15 %: {'MET' if full <= 15 else 'NOT MET'} ({full:.1f} %); "
+          f"last log (every step) {size / 1e6:.2f} MB")
 
 
 def reading(steps: int, repeats: int, folder: Path) -> None:
     path = folder / "read.mcap"
     run(steps, path)
-    reader = LogReader(path)
-    n_messages = sum(c.count for c in reader.channels())
-    best_msgs = best_arrays = float("inf")
+    count = sum(c.count for c in LogReader(path).channels())
+    msgs, arrays = [], []
     for _ in range(repeats):
         start = time.perf_counter()
-        count = sum(1 for _ in LogReader(path).messages())
-        best_msgs = min(best_msgs, time.perf_counter() - start)
+        assert sum(1 for _ in LogReader(path).messages()) == count
+        msgs.append(time.perf_counter() - start)
         start = time.perf_counter()
         rows = len(LogReader(path).arrays("/mujoco/state")["time"])
-        best_arrays = min(best_arrays, time.perf_counter() - start)
-    assert count == n_messages
-    rate = count / best_msgs
-    print(f"\nReading a full-rate log ({count} messages, {path.stat().st_size / 1e6:.2f} MB), best of {repeats}:")
+        arrays.append(time.perf_counter() - start)
+    rate = count / float(np.median(msgs))
+    print(f"\nReading a full-rate log ({count} messages, {path.stat().st_size / 1e6:.2f} MB), {repeats} reads (medians):")
     print(f"  LogReader.messages(), every topic, decoded: {rate:,.0f} messages/s "
           f"(target >= 100,000: {'MET' if rate >= 1e5 else 'NOT MET'})")
-    print(f"  LogReader.arrays('/mujoco/state'): {rows / best_arrays:,.0f} steps/s ({rows} steps in "
-          f"{best_arrays * 1e3:.1f} ms)")
+    print(f"  LogReader.arrays('/mujoco/state'): {rows / np.median(arrays):,.0f} steps/s")
 
 
 def resimulation(steps: int, repeats: int, folder: Path) -> None:
     path = folder / "check.mcap"
     run(steps, path)
-    best_sim = best_check = float("inf")
-    deviation = None
-    for _ in range(repeats):
-        best_sim = min(best_sim, run(steps, None))
+    sims, checks, deviation = [], [], 0.0
+    for _ in range(repeats):  # paired, as for the overhead
+        sims.append(run(steps, None)[0])
         result = check(path)
-        best_check = min(best_check, result.wall)
-        deviation = result.largest
-    print(f"\nreplay --check of {steps} steps, best of {repeats}:")
-    print(f"  simulation without logging: {steps / best_sim:,.0f} steps/s; re-simulation: "
-          f"{steps / best_check:,.0f} steps/s ({best_sim / best_check:.2f}x); largest deviation {deviation:g}")
-    print(f"  target: at least as fast as the simulation: {'MET' if best_check <= best_sim else 'NOT MET'}")
+        checks.append(result.wall)
+        deviation = max(deviation, result.largest)
+    ratio = float(np.median(np.array(sims) / np.array(checks)))
+    print(f"\nreplay --check of {steps} steps, {repeats} rounds (medians):")
+    print(f"  simulation without logging: {steps / np.median(sims):,.0f} steps/s; re-simulation: "
+          f"{steps / np.median(checks):,.0f} steps/s; re-simulation / simulation speed {ratio:.2f}x; "
+          f"largest deviation {deviation:g}")
+    print(f"  target: at least as fast as the simulation: {'MET' if ratio >= 1.0 else 'NOT MET'}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--steps", type=int, default=5000)
-    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--steps", type=int, default=5000, help="steps per run (default 5000: 40 s simulated)")
+    parser.add_argument("--repeats", type=int, default=15, help="rounds of runs (default 15)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)

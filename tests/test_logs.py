@@ -232,3 +232,36 @@ def test_weld_force_shortcut_equals_the_constraint_rows():
     expected = jac.T @ d.efc_force[rows] - m.dof_armature[sim._base_dofs] * d.qacc[sim._base_dofs]
     np.testing.assert_allclose(sim.weld_generalized_force(), expected, rtol=1e-12, atol=1e-15)
     assert not math.isclose(float(np.abs(expected).max()), 0.0)
+
+
+def test_batch_appender_writes_what_add_message_writes():
+    """The writer's fast path must give byte-identical files (it reaches into mcap's writer)."""
+    import io
+
+    from mcap.writer import Writer
+
+    from mjsoft.logs.writer import batch_appender
+
+    rng = np.random.default_rng(2)
+    messages = [(int(rng.integers(1, 4)), int(t), rng.bytes(int(rng.integers(0, 3000))))
+                for t in np.sort(rng.integers(0, 10**10, 3000))]
+    messages[5] = (2, 0, b"")  # an earlier time than the first, and an empty message
+    files = []
+    for fast in (False, True):
+        out = io.BytesIO()
+        w = Writer(out, chunk_size=50_000)
+        w.start(profile="test")
+        for name in ("/a", "/b", "/c"):
+            w.register_channel(name, "protobuf", 0)
+        append = batch_appender(w)
+        assert append is not None
+        for start in range(0, len(messages), 97):
+            batch = messages[start:start + 97]
+            if fast:
+                append([m[0] for m in batch], [m[1] for m in batch], [m[2] for m in batch])
+            else:
+                for channel, stamp, data in batch:
+                    w.add_message(channel, stamp, data, stamp)
+        w.finish()
+        files.append(out.getvalue())
+    assert files[0] == files[1]

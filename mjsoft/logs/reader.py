@@ -14,7 +14,10 @@ Reading is robust by construction:
 
 from __future__ import annotations
 
+import heapq
+import io
 import struct
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterator
@@ -23,8 +26,8 @@ import numpy as np
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
 from mcap.data_stream import ReadDataStream
-from mcap.records import Attachment, Channel, Chunk, Footer, Message, MessageIndex, Metadata, Schema
-from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
+from mcap.records import Attachment, Channel, Chunk, Footer, MessageIndex, Metadata, Schema
+from mcap.stream_reader import CRCValidationError, StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 from google.protobuf.message import DecodeError
 
@@ -42,6 +45,50 @@ class LogError(ValueError):
 # What parsing damaged bytes raises, from mcap, zstd/lz4, struct and protobuf alike.
 _DAMAGE = (McapError, CRCValidationError, DecodeError, ValueError, KeyError, IndexError, OSError, EOFError,
            UnicodeDecodeError, MemoryError, OverflowError, struct.error, TypeError, RuntimeError)
+
+
+_RECORD = struct.Struct("<BQ")  # opcode, length
+_MESSAGE = struct.Struct("<HIQQ")  # channel id, sequence, log time, publish time
+_OPCODE_SCHEMA, _OPCODE_CHANNEL, _OPCODE_MESSAGE = 0x03, 0x04, 0x05
+_MAX_CHUNK = 1 << 30  # a larger uncompressed size than any writer here makes: damage
+
+
+def chunk_records(chunk: Chunk) -> list:
+    """The records of a chunk: messages as (log_time, channel_id, data) tuples, schemas and channels
+    as mcap records. The chunk's CRC is checked. (mcap's own breakup_chunk builds a record object
+    per message; this is the same parse, several times faster, for the reading hot path.)"""
+    if chunk.uncompressed_size > _MAX_CHUNK:
+        raise ValueError(f"chunk claims {chunk.uncompressed_size} bytes uncompressed")
+    if chunk.compression == "lz4":
+        import lz4.frame
+
+        data = lz4.frame.decompress(chunk.data)
+    elif chunk.compression == "zstd":
+        import zstandard
+
+        data = zstandard.decompress(chunk.data, chunk.uncompressed_size)
+    elif chunk.compression == "":
+        data = chunk.data
+    else:
+        raise ValueError(f"unknown chunk compression {chunk.compression!r}")
+    if len(data) != chunk.uncompressed_size:
+        raise ValueError(f"chunk holds {len(data)} bytes, its header says {chunk.uncompressed_size}")
+    if chunk.uncompressed_crc and zlib.crc32(data) != chunk.uncompressed_crc:
+        raise ValueError("chunk checksum (CRC) does not match")
+    out, pos, end = [], 0, len(data)
+    record, message = _RECORD.unpack_from, _MESSAGE.unpack_from
+    while pos < end:
+        opcode, length = record(data, pos)
+        body, pos = pos + 9, pos + 9 + length
+        if pos > end:
+            raise ValueError("a record runs past the end of its chunk")
+        if opcode == _OPCODE_MESSAGE:
+            channel, _, log_time, _ = message(data, body)
+            out.append((log_time, channel, data[body + 22:pos]))
+        elif opcode in (_OPCODE_SCHEMA, _OPCODE_CHANNEL):
+            stream = ReadDataStream(io.BytesIO(data[body:pos]))
+            out.append(Schema.read(stream) if opcode == _OPCODE_SCHEMA else Channel.read(stream))
+    return out
 
 
 @dataclass(frozen=True)
@@ -130,9 +177,9 @@ class LogReader:
             try:
                 for record, offset in self._stream_records(f):
                     end = offset
-                    if isinstance(record, Message):
-                        last_time = record.log_time * 1e-9 if last_time is None else max(last_time,
-                                                                                        record.log_time * 1e-9)
+                    if isinstance(record, tuple):
+                        t = record[0] * 1e-9
+                        last_time = t if last_time is None else max(last_time, t)
             except LogError as exc:
                 error = str(exc)
         where = f"t = {last_time:.3f} s" if last_time is not None else "before any message"
@@ -163,7 +210,7 @@ class LogReader:
                 raise LogError(f"{self.path}: damaged at byte {start:,} of {self.size:,} ({_describe(exc)})") from None
             if isinstance(record, Chunk):
                 try:
-                    inner = breakup_chunk(record, validate_crc=True)
+                    inner = chunk_records(record)
                 except _DAMAGE as exc:
                     raise LogError(f"{self.path}: damaged chunk at byte {start:,} of {self.size:,} "
                                    f"({_describe(exc)})") from None
@@ -184,18 +231,6 @@ class LogReader:
             return True
         length = int.from_bytes(header[1:9], "little")
         return start + 9 + length > self.size
-
-    def _locate_damage(self, exc: BaseException) -> str:
-        """The message for damage met through the index: which chunk, at which byte."""
-        with open(self.path, "rb") as f:
-            for index in sorted(self._summary.chunk_indexes, key=lambda i: i.chunk_start_offset):
-                f.seek(index.chunk_start_offset + 9)
-                try:
-                    breakup_chunk(Chunk.read(ReadDataStream(f)), validate_crc=True)
-                except _DAMAGE as inner:
-                    return (f"{self.path}: damaged chunk at byte {index.chunk_start_offset:,} of {self.size:,} "
-                            f"({_describe(inner)})")
-        return f"{self.path}: damaged ({_describe(exc)})"
 
     def _recognise_format(self) -> tuple[int | None, str]:
         versions = self.metadata().get("mjsoft.versions")
@@ -257,35 +292,63 @@ class LogReader:
             raise LogError(f"{self.path}: cannot read attachment {name!r} ({_describe(exc)})") from None
         raise LogError(f"{self.path}: no attachment {name!r}")
 
-    def _raw(self, topics: list[str] | None) -> Iterator[tuple[Schema | None, Channel, Message]]:
-        """(schema, channel, message) in log-time order (file order for an unfinished log)."""
+    def _raw(self, topics: list[str] | None) -> Iterator[tuple[Schema | None, Channel, int, bytes]]:
+        """(schema, channel, log time in ns, data) in log-time order (file order for an unfinished log)."""
         wanted = None if topics is None else set(topics)
         if self._summary is not None:
-            with open(self.path, "rb") as f:
-                reader = SeekingReader(f, validate_crcs=True)
-                try:
-                    yield from reader.iter_messages(topics=topics, log_time_order=True)
-                except _DAMAGE as exc:
-                    raise LogError(self._locate_damage(exc)) from None
+            yield from self._indexed(wanted)
             return
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
         for record in self._all_records():
-            if isinstance(record, Schema):
+            if isinstance(record, tuple):
+                log_time, cid, data = record
+                channel = channels.get(cid)
+                if channel is None:
+                    raise LogError(f"{self.path}: damaged (a message on unknown channel {cid})")
+                if wanted is None or channel.topic in wanted:
+                    yield schemas.get(channel.schema_id), channel, log_time, data
+            elif isinstance(record, Schema):
                 schemas[record.id] = record
             elif isinstance(record, Channel):
                 channels[record.id] = record
-            elif isinstance(record, Message):
-                channel = channels.get(record.channel_id)
-                if channel is None:
-                    raise LogError(f"{self.path}: damaged (a message on unknown channel {record.channel_id})")
-                if wanted is None or channel.topic in wanted:
-                    yield schemas.get(channel.schema_id), channel, record
+
+    def _indexed(self, wanted: set[str] | None):
+        """Messages of a finished log through its chunk index, merged into log-time order.
+
+        Chunks are opened in order of their first message time, and a chunk is opened only when
+        the next message due could come from it, so at most the overlapping chunks are in memory.
+        """
+        s = self._summary
+        ids = {cid for cid, ch in s.channels.items() if wanted is None or ch.topic in wanted}
+        chunks = sorted((index for index in s.chunk_indexes
+                         if not index.message_index_offsets or ids & set(index.message_index_offsets)),
+                        key=lambda index: (index.message_start_time, index.chunk_start_offset))
+        pending: list = []
+        opened = 0
+        with open(self.path, "rb") as f:
+            while opened < len(chunks) or pending:
+                while opened < len(chunks) and (not pending or chunks[opened].message_start_time <= pending[0][0]):
+                    index = chunks[opened]
+                    try:
+                        f.seek(index.chunk_start_offset + 9)
+                        records = chunk_records(Chunk.read(ReadDataStream(f)))
+                    except _DAMAGE as exc:
+                        raise LogError(f"{self.path}: damaged chunk at byte {index.chunk_start_offset:,} of "
+                                       f"{self.size:,} ({_describe(exc)})") from None
+                    for k, record in enumerate(records):
+                        if isinstance(record, tuple) and record[1] in ids:
+                            # (time, chunk, position) orders uniquely: data is never compared.
+                            heapq.heappush(pending, (record[0], opened, k, record[1], record[2]))
+                    opened += 1
+                log_time, _, _, cid, data = heapq.heappop(pending)
+                channel = s.channels[cid]
+                yield s.schemas.get(channel.schema_id), channel, log_time, data
 
     def messages(self, topics: list[str] | None = None) -> Iterator[tuple[str, float, object]]:
         """(topic, time in s, decoded protobuf message); log-time order for finished logs."""
         decoders: dict[int, object] = {}
-        for schema, channel, message in self._raw(topics):
+        for schema, channel, log_time, data in self._raw(topics):
             decode = decoders.get(channel.id)
             if decode is None:
                 try:
@@ -298,11 +361,11 @@ class LogReader:
                                    f"(encoding {channel.message_encoding!r})")
                 decoders[channel.id] = decode
             try:
-                decoded = decode(message.data)
+                decoded = decode(data)
             except _DAMAGE as exc:
                 raise LogError(f"{self.path}: damaged message on {channel.topic} at t = "
-                               f"{message.log_time * 1e-9:.3f} s ({_describe(exc)})") from None
-            yield channel.topic, message.log_time * 1e-9, decoded
+                               f"{log_time * 1e-9:.3f} s ({_describe(exc)})") from None
+            yield channel.topic, log_time * 1e-9, decoded
 
     # --- summaries ------------------------------------------------------------------------
 
@@ -332,9 +395,9 @@ class LogReader:
                                        None if span is None else span[1] * 1e-9))
             return out
         found: dict[str, list] = {}
-        for schema, channel, message in self._raw(None):
+        for schema, channel, log_time, _ in self._raw(None):
             entry = found.setdefault(channel.topic, [schema.name if schema else "", 0, None, None])
-            t = message.log_time * 1e-9
+            t = log_time * 1e-9
             entry[1] += 1
             entry[2] = t if entry[2] is None else min(entry[2], t)
             entry[3] = t if entry[3] is None else max(entry[3], t)

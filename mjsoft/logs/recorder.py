@@ -331,6 +331,7 @@ class Recorder:
         encoded = {topic: self._templates[topic].encode_many(v, stamps) for topic, v in values.items()}
         encoded["/tf"] = self._transforms.encode_many(body_pos, body_quat, stamps)
         encoded["/scene/actuators"] = self._lines.encode_many(sites[:, a:b], act, stamps)
-        for k, when in enumerate(time.tolist()):
-            for topic in DISPLAY_TOPICS:
-                w.write_serialized(topic, encoded[topic][k], when)
+        frames = len(time)
+        columns = [encoded[topic] for topic in DISPLAY_TOPICS]
+        w.write_many(DISPLAY_TOPICS * frames, [c[k] for k in range(frames) for c in columns],
+                     np.repeat(time, len(DISPLAY_TOPICS)).tolist())

@@ -127,6 +127,13 @@ class ActuatorLinesTemplate:
         self.site_ids = np.concatenate([np.array(s, dtype=np.intp) for s in self.sites])
         self.counts = [len(s) for s in self.sites]
         self.full_rgb, self.rating = np.array(self.full_rgb), np.array(self.rating)
+        # The builder takes, per actuator, its points then its colour; the caller has all points
+        # then all colours: this reorders one into the other.
+        order, point, colour = [], 0, 3 * sum(self.counts)
+        for a, count in enumerate(self.counts):
+            order += list(range(point, point + 3 * count)) + list(range(colour + 3 * a, colour + 3 * a + 3))
+            point += 3 * count
+        self._order = np.array(order)
         self.template = Template(self._build, int(3 * sum(self.counts) + 3 * len(self.ids)))
 
     def _build(self, values, seconds, nanos):
@@ -156,10 +163,5 @@ class ActuatorLinesTemplate:
     def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
         """site_xpos (frames, len(site_ids), 3) of self.site_ids; pressure (frames, actuators) in Pa."""
         frames = len(stamps_ns)
-        colours = self.colours(pressure)
-        parts, start = [], 0
-        for a, count in enumerate(self.counts):
-            parts.append(site_xpos[:, start:start + count].reshape(frames, -1))
-            parts.append(colours[:, a])
-            start += count
-        return self.template.encode_many(np.concatenate(parts, axis=1), stamps_ns)
+        values = np.concatenate([site_xpos.reshape(frames, -1), self.colours(pressure).reshape(frames, -1)], axis=1)
+        return self.template.encode_many(values[:, self._order], stamps_ns)

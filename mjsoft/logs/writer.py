@@ -12,6 +12,7 @@ import datetime as _dt
 import json
 import os
 import platform
+import struct
 import sys
 from time import monotonic as _clock
 from pathlib import Path
@@ -47,6 +48,67 @@ def versions() -> dict[str, str]:
     }
 
 
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")  # opcode, length, channel id, sequence, log time, publish time
+_MESSAGE_OPCODE = 0x05
+
+
+def batch_appender(writer: Writer):
+    """A function adding many messages to `writer` at once, exactly as Writer.add_message would.
+
+    mcap's add_message costs ~4-5 us of Python per message (a record object, a dozen small
+    writes and seeks); the display channels write eight messages per frame, so that cost was
+    the largest part of logging. This does the same bookkeeping (statistics, message index,
+    chunk size check) with one write per message, through the writer's own chunk builder.
+    Those are mcap's private parts: when they are not as expected (another mcap version) this
+    returns None and add_message is used. tests/test_logs.py checks the files come out
+    byte for byte identical either way.
+    """
+    try:
+        stats = writer._Writer__statistics
+        builder = writer._Writer__chunk_builder
+        finalize = writer._Writer__maybe_finalize_chunk
+        chunk_size = writer._Writer__chunk_size
+        if builder is None or not isinstance(builder.message_indices, dict) or builder.num_messages is None:
+            return None
+        builder.record_writer._buffer.tell()
+        from mcap.records import MessageIndex
+    except (AttributeError, ImportError, TypeError):
+        return None
+    pack = _MESSAGE_RECORD.pack
+    counts = stats.channel_message_counts
+
+    def append(channels: list[int], stamps: list[int], datas: list[bytes]) -> None:
+        buffer = builder.record_writer._buffer
+        for channel, stamp, data in zip(channels, stamps, datas):
+            if stats.message_count == 0:
+                stats.message_start_time = stamp
+            elif stamp < stats.message_start_time:
+                stats.message_start_time = stamp
+            if stamp > stats.message_end_time:
+                stats.message_end_time = stamp
+            counts[channel] += 1
+            stats.message_count += 1
+            if builder.num_messages == 0:
+                builder.message_start_time = stamp
+            elif stamp < builder.message_start_time:
+                builder.message_start_time = stamp
+            if stamp > builder.message_end_time:
+                builder.message_end_time = stamp
+            index = builder.message_indices.get(channel)
+            if not index:
+                index = builder.message_indices[channel] = MessageIndex(channel_id=channel, records=[])
+            offset = buffer.tell()
+            index.records.append((stamp, offset))
+            builder.num_messages += 1
+            buffer.write(pack(_MESSAGE_OPCODE, 22 + len(data), channel, 0, stamp, stamp))
+            buffer.write(data)
+            if offset + 31 + len(data) > chunk_size:
+                finalize()
+                buffer = builder.record_writer._buffer
+
+    return append
+
+
 def default_log_path(command: str, name: str, root: str | Path = "logs") -> Path:
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S_%fZ")
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
@@ -67,6 +129,7 @@ class LogWriter:
         self._file = open(self.partial_path, "wb")
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression])
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
+        self._append = batch_appender(self._writer)
         self._channels: dict[str, int] = {}
         self._before_close: list = []
         # A chunk is written when full (chunk_size) or when this many wall-clock seconds have passed
@@ -108,6 +171,20 @@ class LogWriter:
     def write_serialized(self, topic: str, data: bytes, time: float) -> None:
         """Write an already encoded message on a topic registered with channel()."""
         self._add(self._channels[topic], data, time)
+
+    def write_many(self, topics: list[str], datas: list[bytes], times: list[float]) -> None:
+        """Write already encoded messages: datas[k] on topics[k] at times[k] (s), in this order."""
+        channels = self._channels
+        ids = [channels[topic] for topic in topics]
+        stamps = [int(round(time * 1e9)) for time in times]
+        if self._append is not None:
+            self._append(ids, stamps, datas)
+        else:
+            add = self._writer.add_message
+            for channel, stamp, data in zip(ids, stamps, datas):
+                add(channel, stamp, data, stamp)
+        if _clock() - self._last_flush > self.flush_interval:
+            self.flush()
 
     def _add(self, channel: int, data: bytes, time: float) -> None:
         stamp = int(round(time * 1e9))
