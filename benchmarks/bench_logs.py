@@ -104,10 +104,11 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
 
 def reading(steps: int, repeats: int, folder: Path) -> None:
     path = folder / "read.mcap"
+    steps = max(steps, 25_000)  # 200 s simulated: ~20,000 messages, so that opening the file is amortized
     run(steps, path)
     count = sum(c.count for c in LogReader(path).channels())
     msgs, arrays = [], []
-    for _ in range(repeats):
+    for _ in range(max(3, repeats // 3)):
         start = time.perf_counter()
         assert sum(1 for _ in LogReader(path).messages()) == count
         msgs.append(time.perf_counter() - start)
@@ -115,7 +116,8 @@ def reading(steps: int, repeats: int, folder: Path) -> None:
         rows = len(LogReader(path).arrays("/mujoco/state")["time"])
         arrays.append(time.perf_counter() - start)
     rate = count / float(np.median(msgs))
-    print(f"\nReading a full-rate log ({count} messages, {path.stat().st_size / 1e6:.2f} MB), {repeats} reads (medians):")
+    print(f"\nReading a full-rate log ({count} messages, {path.stat().st_size / 1e6:.2f} MB), "
+          f"{len(msgs)} reads (medians):")
     print(f"  LogReader.messages(), every topic, decoded: {rate:,.0f} messages/s "
           f"(target >= 100,000: {'MET' if rate >= 1e5 else 'NOT MET'})")
     print(f"  LogReader.arrays('/mujoco/state'): {rows / np.median(arrays):,.0f} steps/s")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from mjsoft.cli.common import note, say
 from mjsoft.errors import UsageError
-from mjsoft.logs import LogReader
+from mjsoft.logs import LOG_FORMAT, LogReader
 
 
 def register(sub) -> None:
@@ -49,8 +49,7 @@ def run(args) -> int:
     reader = LogReader(args.log)
     if reader.problem:
         note(f"note: {reader.problem}")
-    if reader.format_note and reader.format is not None and reader.format_note.startswith("log format") \
-            and "older" in reader.format_note:
+    if reader.format is None or reader.format < LOG_FORMAT:
         note(f"note: {reader.format_note}")
     actions = args.check or args.video is not None or args.export is not None
     status = 0
