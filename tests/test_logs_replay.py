@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -230,3 +231,22 @@ def test_demo_log_opens_with_its_scene_and_checks_to_zero(tmp_path, capsys):
     assert {"/scene/arm", "/tf", "/scene/actuators"} <= {c.topic for c in reader.channels()}
     assert main(["replay", str(log), "--check"]) == 0
     assert "largest deviation from the 276 logged states: 0 (bit for bit" in capsys.readouterr().out
+
+
+def test_video_without_a_gl_backend_says_what_to_install(demo_log, tmp_path):
+    """glfw without a display stands for a machine with neither EGL nor OSMesa."""
+    import os
+    import subprocess
+    import sys
+
+    pytest.importorskip("av", reason="the GL error is only reached with PyAV installed")
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["MUJOCO_GL"] = "glfw"
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parent.parent)
+    code = "import sys; from mjsoft.cli import main; sys.exit(main(sys.argv[1:]))"
+    result = subprocess.run([sys.executable, "-c", code, "replay", str(demo_log[0]), "--video",
+                             str(tmp_path / "x.mp4")], capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 2, result.stderr
+    last = result.stderr.strip().splitlines()[-1]
+    assert last.startswith("mjsoft replay: error: no OpenGL backend") and "apt-get install" in last
+    assert "Traceback" not in result.stderr

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,8 +55,10 @@ def open_gl_context(width: int, height: int):
     errors = []
     for name in gl_backends():
         try:
-            context = importlib.import_module(f"mujoco.{name}").GLContext(width, height)
-            context.make_current()
+            with warnings.catch_warnings():  # glfw warns before it fails; the error says it all
+                warnings.simplefilter("ignore")
+                context = importlib.import_module(f"mujoco.{name}").GLContext(width, height)
+                context.make_current()
             return name, context
         except Exception as exc:  # noqa: BLE001 - each backend fails in its own way (ImportError, GL errors)
             errors.append(f"{name}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}")
@@ -121,7 +124,10 @@ def render_video(log: str | Path | LogReader, out: str | Path, *, speed: float =
         data = mujoco.MjData(model)
         camera = _camera(model, spec, view)
         option, scene = mujoco.MjvOption(), mujoco.MjvScene(model, maxgeom=4000)
-        gl = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        try:
+            gl = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_150)
+        except mujoco.FatalError as exc:  # a backend that "opened" without a working context (glfw, no display)
+            raise MissingDependency(INSTALL_GL.format(why=f"{backend}: {str(exc).splitlines()[0]}")) from None
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, gl)
         viewport = mujoco.MjrRect(0, 0, view.width, view.height)
         rgb = np.empty((view.height, view.width, 3), dtype=np.uint8)
