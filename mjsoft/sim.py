@@ -27,6 +27,10 @@ class SimulationUnstable(RuntimeError):
     """The state went non-finite or MuJoCo raised a warning that invalidates the data."""
 
 
+class SettleTimeout(RuntimeError):
+    """The arm kept moving faster than the settle threshold for the whole allowed time."""
+
+
 # Warnings after which the integration can no longer be trusted.
 _FATAL_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
                    mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADCTRL)
@@ -105,7 +109,7 @@ class ArmSim:
     def settle(self, max_time: float = 30.0, speed: float = 1e-4, check_every: float = 0.25) -> float:
         """Hold the current commands until every plate moves slower than `speed` (m/s and rad/s).
 
-        Returns the time it took; raises SimulationUnstable if it has not settled by `max_time`.
+        Returns the time it took; raises SettleTimeout if it has not settled by `max_time`.
         """
         start = self.time
         base = self._base_dofs.stop
@@ -113,7 +117,7 @@ class ArmSim:
             self.run(check_every)
             if np.max(np.abs(self.data.qvel[base:]), initial=0.0) < speed:
                 return self.time - start
-        raise SimulationUnstable(f"arm still moving faster than {speed:g} after {max_time:g} s")
+        raise SettleTimeout(f"arm still moving faster than {speed:g} after {max_time:g} s of settling")
 
     def run(self, duration: float) -> None:
         """Advance by `duration` seconds and check the result is still physical."""

@@ -192,7 +192,6 @@ class ArmSpec:
     gravity: bool = True
     base: BaseSpec = field(default_factory=BaseSpec)
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
-    notes: str = ""
 
     def __post_init__(self):
         validate(self)

@@ -47,13 +47,14 @@ def randomize(spec: ArmSpec, seed: int | np.random.SeedSequence, variation: Vari
     for seg in spec.segments:
         # Draw every factor, in a fixed order, whether or not its bound is zero: the draws of a
         # seed then do not shift when one bound changes.
-        u = rng.uniform(-1.0, 1.0, size=6)
+        u = [float(v) for v in rng.uniform(-1.0, 1.0, size=6)]
         stiff = 1.0 + variation.stiffness * u[0]
         area = 1.0 + variation.area * u[1]
         mass = 1.0 + variation.mass * u[2]
         damp = 1.0 + variation.damping * u[3]
         lag = 1.0 + variation.lag * u[4]
-        offset = seg.offset + variation.offset * u[5]
+        # actuator_offset 0 means "width / 2" on planar arms: keep that when nothing moves it.
+        offset = seg.offset + variation.offset * u[5] if variation.offset > 0 else seg.actuator_offset
         act = dataclasses.replace(
             seg.actuator,
             passive_stiffness=seg.actuator.passive_stiffness * stiff,

@@ -1,0 +1,218 @@
+"""The simulated arm against closed-form physics."""
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import in_medium, reference
+from mjsoft.actuator import free_strain
+from mjsoft.layout import arm_layout, segment_starts
+from mjsoft.model import GRAVITY, actuator_name
+from mjsoft.sim import ArmSim
+from mjsoft.units import PSI
+
+
+def unloaded(name):
+    """Gravity off and no medium: nothing loads the segment but its actuator."""
+    spec = reference(name).replace(gravity=False)
+    return spec.replace(medium=dataclasses.replace(spec.medium, density=0.0, viscosity=0.0))
+
+
+def constant_force(sim: ArmSim, segment: int, actuator: int, force: float) -> None:
+    """Pull the actuator's tendon with a constant force (N): gain -F, activation 1."""
+    a = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_ACTUATOR, actuator_name(segment, actuator))
+    sim.model.actuator_gainprm[a, :3] = [-force, 0.0, 0.0]
+    sim.data.act[a] = 1.0
+    sim.data.ctrl[a] = 1.0
+
+
+@pytest.mark.parametrize("name", ["80", "35"])
+@pytest.mark.parametrize("force", [1.0, 3.0])
+def test_constant_force_gives_constant_closed_form_curvature(name, force):
+    spec = unloaded(name)
+    seg = spec.segments[0]
+    sim = ArmSim(spec)
+    constant_force(sim, 0, 0, force)
+    sim.settle(speed=1e-6)
+    # Closed form: the pulled actuator shortens until its elastomer carries the force, the other
+    # carries nothing and keeps its length; the centre line is the mean of the two.
+    ea = seg.actuator.passive_stiffness
+    e_pulled, e_free = -force / ea, 0.0
+    t = 2 * seg.offset
+    kappa_closed = (e_free - e_pulled) / (t * (1 + (e_pulled + e_free) / 2))
+    kappa = sim.curvatures()[0]
+    assert kappa == pytest.approx(kappa_closed, rel=0.03)
+    # Constant curvature: every bending joint turns by the same angle, and the plates lie on the circle.
+    bends = np.array([sim.data.qpos[sim.model.jnt_qposadr[j]] for j in range(sim.model.njnt)
+                      if mujoco.mj_id2name(sim.model, mujoco.mjtObj.mjOBJ_JOINT, j).endswith("_bend")])
+    assert np.ptp(bends) < 0.01 * abs(bends.mean())
+    pts = sim.plate_positions(0, frame="segment")[:, [0, 2]]
+    centre = circumcentre(pts[0], pts[len(pts) // 2], pts[-1])
+    radii = np.linalg.norm(pts - centre, axis=1)
+    assert np.ptp(radii) < 1e-6 * radii.mean()
+    assert 1 / radii.mean() == pytest.approx(abs(kappa), rel=1e-6)
+
+
+def circumcentre(a, b, c):
+    """Centre of the circle through three 2D points."""
+    d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
+    ux = ((a @ a) * (b[1] - c[1]) + (b @ b) * (c[1] - a[1]) + (c @ c) * (a[1] - b[1])) / d
+    uy = ((a @ a) * (c[0] - b[0]) + (b @ b) * (a[0] - c[0]) + (c @ c) * (b[0] - a[0])) / d
+    return np.array([ux, uy])
+
+
+def test_pressure_reaches_the_free_strain_of_the_characterization():
+    spec = unloaded("65")
+    seg = spec.segments[0]
+    sim = ArmSim(spec)
+    sim.set_pressure(0, 0, 12 * PSI)
+    sim.run(2.0)
+    sim.settle(speed=1e-6)
+    strain = sim.tendon_lengths()[0] / seg.length - 1
+    assert strain == pytest.approx(free_strain(12 * PSI, seg.actuator), rel=0.005)
+
+
+def test_full_pressure_shortens_the_segment():
+    spec = unloaded("80")
+    seg = spec.segments[0]
+    sim = ArmSim(spec)
+    rest = sim.arc_lengths()[0]
+    assert rest == pytest.approx(seg.length, rel=1e-9)
+    sim.set_pressure(0, 0, seg.actuator.pressure_rating)
+    sim.run(2.0)
+    sim.settle(speed=1e-6)
+    shortened = sim.arc_lengths()[0]
+    # The passive actuator keeps its length, the pressurized one contracts: the centre line
+    # shortens by half the contraction.
+    expected = seg.length * (1 + free_strain(seg.actuator.pressure_rating, seg.actuator) / 2)
+    assert shortened < rest
+    assert shortened == pytest.approx(expected, rel=0.01)
+
+
+def test_pressure_follows_a_first_order_lag():
+    spec = unloaded("50")
+    sim = ArmSim(spec)
+    tau = spec.segments[0].actuator.pressure_lag
+    sim.set_pressure(0, 0, 10 * PSI)
+    for _ in range(3):
+        sim.run(tau)
+        assert sim.pressures()[0] == pytest.approx(10 * PSI * (1 - np.exp(-sim.time / tau)), rel=1e-9)
+
+
+def test_static_base_force_in_air_is_the_weight():
+    spec = in_medium(reference("80-65-50"), "air")
+    sim = ArmSim(spec)
+    sim.settle(speed=1e-6)
+    weight = sim.model.body_mass.sum() * GRAVITY
+    force = sim.base_wrench().force
+    assert -force[2] == pytest.approx(weight, rel=0.005)
+    assert np.hypot(force[0], force[1]) < 1e-6 * weight
+
+
+def test_base_torque_of_a_bent_arm_is_weight_times_lever():
+    spec = in_medium(reference("80-65-50"), "air")
+    sim = ArmSim(spec)
+    # In air the bent arm has a slow, lightly damped swing (its weight nearly balances the base
+    # segment's stiffness); 6 psi settles well within a minute.
+    sim.set_pressure(0, 0, 6 * PSI)
+    sim.run(3.0)
+    sim.settle(speed=1e-5, max_time=120)
+    mujoco.mj_forward(sim.model, sim.data)
+    base = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "s0_p0")
+    com = sim.data.subtree_com[base]
+    # Air buoyancy (gravcomp) is uniform enough here to act at the COM.
+    net_weight = np.sum((1 - sim.model.body_gravcomp) * sim.model.body_mass) * GRAVITY
+    lever = com - np.array(spec.base.position)
+    expected = np.cross(lever, [0, 0, -net_weight])
+    torque = sim.base_wrench().torque
+    assert abs(expected[1]) > 1e-3  # the arm is bent: a real lever
+    assert torque == pytest.approx(expected, rel=0.01, abs=1e-6)
+
+
+def neutral(spec):
+    """Every part as dense as the water around it (the bore's air counted in the tube)."""
+    segments = []
+    for seg in spec.segments:
+        act = seg.actuator
+        od, bore = act.outer_diameter, act.inner_diameter
+        act = dataclasses.replace(act, wall_density=1000.0 * od**2 / (od**2 - bore**2),
+                                  sheath_linear_density=0.0, fitting_mass=0.0)
+        plate = dataclasses.replace(seg.plate, density=1000.0)
+        segments.append(dataclasses.replace(seg, actuator=act, plate=plate))
+    return spec.replace(segments=tuple(segments))
+
+
+def test_neutrally_buoyant_arm_weighs_nothing_in_water():
+    spec = neutral(reference("80-65-50"))
+    sim = ArmSim(spec)
+    assert np.allclose(sim.model.body_gravcomp[1:], 1.0)
+    sim.settle(speed=1e-6)
+    weight = sim.model.body_mass.sum() * GRAVITY
+    assert abs(sim.base_wrench().force[2]) < 0.01 * weight
+    # ...and the same arm in air weighs its full weight.
+    dry = ArmSim(in_medium(spec, "air"))
+    dry.settle(speed=1e-6)
+    assert -dry.base_wrench().force[2] == pytest.approx(weight, rel=0.005)
+
+
+def drag_force(speed: float) -> float:
+    """Steady base force of the held arm in a current across its bending plane."""
+    spec = reference("80-65-50")
+    # World -y is the arm's y axis: the planar joints cannot move that way, the arm is held rigid.
+    spec = spec.replace(medium=dataclasses.replace(spec.medium, current=(0.0, speed, 0.0)))
+    sim = ArmSim(spec)
+    sim.run(2.0)
+    return sim.base_wrench().force[1]
+
+
+def test_drag_on_the_base_scales_with_speed_squared():
+    speeds = np.array([0.1, 0.2, 0.3])
+    forces = np.array([drag_force(u) for u in speeds])
+    assert np.all(forces > 0)  # the current pushes the arm downstream
+    exponent = np.polyfit(np.log(speeds), np.log(forces), 1)[0]
+    assert 1.8 <= exponent <= 2.2, exponent
+
+
+def spec_mass_and_com(spec):
+    """Mass and centre of mass of the straight arm, computed from the spec's own numbers."""
+    masses, zs = [], []
+    for seg, start in zip(spec.segments, segment_starts(spec)):
+        a = seg.actuator
+        plate_vol = (seg.width + 2 * seg.plate.margin) * seg.plate.depth * seg.plate.thickness
+        for j in range(seg.plates):
+            masses.append(seg.plate.density * plate_vol)
+            zs.append(start + j * seg.plate_spacing)
+        tube = (a.wall_density * np.pi / 4 * (a.outer_diameter**2 - a.inner_diameter**2)
+                + a.sheath_linear_density) * seg.length * seg.n_actuators
+        masses += [tube, a.fitting_mass * seg.n_actuators, a.fitting_mass * seg.n_actuators]
+        zs += [start + seg.length / 2, start, start + seg.length]
+        dead = seg.plate.density * (seg.width + 2 * seg.plate.margin) * seg.plate.depth * seg.dead_length
+        masses.append(dead)
+        zs.append(start + seg.length + seg.dead_length / 2)
+    masses, zs = np.array(masses), np.array(zs)
+    return masses.sum(), float(np.sum(masses * zs) / masses.sum())
+
+
+@pytest.mark.parametrize("name", ["80-65-50", "80-50-35", "35"])
+def test_mass_and_centre_of_mass_match_the_spec(name):
+    spec = reference(name)
+    sim = ArmSim(spec)
+    mass, com_z = spec_mass_and_com(spec)
+    assert sim.model.body_mass.sum() == pytest.approx(mass, rel=1e-9)
+    base = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "s0_p0")
+    # At the reference pose the arm hangs straight down from the mount.
+    expected = np.array(spec.base.position) + np.array([0.0, 0.0, -com_z])
+    assert sim.data.subtree_com[base] == pytest.approx(expected, abs=1e-9)
+
+
+def test_spatial_arm_mass_matches_its_body():
+    spec = reference("spatial-2seg")
+    sim = ArmSim(spec)
+    total = 0.0
+    for seg in spec.segments:
+        r, bore = seg.body.diameter / 2, seg.actuator.inner_diameter / 2
+        total += seg.body.density * np.pi * (r**2 * (seg.length + seg.dead_length) - 3 * bore**2 * seg.length)
+    assert sim.model.body_mass.sum() == pytest.approx(total, rel=1e-9)
+    assert sum(b.mass for b in arm_layout(spec)) == pytest.approx(total, rel=1e-9)
