@@ -12,9 +12,9 @@ What each element stands for:
 - the elastomer body of the spatial arm -> joint stiffness (EI/d, EA/d);
 - water -> MuJoCo's ellipsoid fluid model on every geom, plus buoyancy as body gravcomp
   (rho_medium * displaced volume / mass; the fluid model has no buoyancy of its own);
-- the base -> a free body held to the world by a weld, so that the weld's constraint force is
-  the full base wrench, fluid and buoyancy included (a force sensor reads cfrc_int, which
-  leaves them out).
+- the base -> a free body with a heavy armature (the mount) held to the world by a weld, so that
+  the weld's constraint force is the full base wrench, fluid and buoyancy included (a force
+  sensor reads cfrc_int, which leaves them out).
 """
 
 from __future__ import annotations
