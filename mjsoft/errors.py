@@ -1,6 +1,7 @@
 """Errors a user can cause and fix: the CLI prints their one-line message, never a traceback."""
 
 from mjsoft.logs.reader import LogError
+from mjsoft.quasistatic import OutOfReach
 from mjsoft.sim import SettleTimeout, SimulationUnstable
 from mjsoft.spec import SpecError
 from mjsoft.units import UnitError
@@ -10,5 +11,5 @@ class UsageError(ValueError):
     """A bad command-line value; the message names the option."""
 
 
-USER_ERRORS = (SpecError, UnitError, LogError, UsageError, SimulationUnstable, SettleTimeout, FileNotFoundError,
-               IsADirectoryError, PermissionError)
+USER_ERRORS = (SpecError, UnitError, LogError, UsageError, SimulationUnstable, SettleTimeout, OutOfReach,
+               FileNotFoundError, IsADirectoryError, PermissionError)
