@@ -338,7 +338,8 @@ class SpatialArmModel:
                 moments = np.linalg.norm(moment_vectors, axis=-1)
                 new_alpha = np.array([correction_angle(m, s.width, length, self.c10, self.c01)
                                       for m, s, length in zip(moments, spec.segments, self.deforming_lengths)])
-                axes = np.where(moments[:, None] > 0, moment_vectors / np.where(moments > 0, moments, 1.0)[:, None], 0.0)
+                safe = np.where(moments > 0, moments, 1.0)[:, None]
+                axes = np.where(moments[:, None] > 0, moment_vectors / safe, 0.0)
                 change = np.max(np.abs(new_alpha - alpha))
                 alpha = new_alpha
                 frames = _chain(local, alpha, axes)
@@ -406,7 +407,8 @@ def statics_spec(spec: ArmSpec, damping_time: float = 0.3) -> ArmSpec:
     """
     import dataclasses
 
-    segs = tuple(s if s.body is None else dataclasses.replace(s, body=dataclasses.replace(s.body, damping_time=damping_time))
+    segs = tuple(s if s.body is None
+                 else dataclasses.replace(s, body=dataclasses.replace(s.body, damping_time=damping_time))
                  for s in spec.segments)
     return spec.replace(segments=segs)
 

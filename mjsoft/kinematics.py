@@ -18,9 +18,10 @@ Every formula is written with sin(x)/x and (1 - cos x)/x^2, evaluated through nu
 the straight case kappa -> 0 is exact and smooth (no 1/kappa anywhere). Everything is vectorized
 over leading batch dimensions.
 
-Inverse kinematics (`PCCArm.inverse`) works in Cartesian curvature u = kappa (cos phi, sin phi),
-where the arc transform is smooth through the straight pose (phi is undefined there), and keeps
-every segment within its reachable curvature.
+The arc is computed from the curvature vector u = kappa (cos phi, sin phi), in which it is
+smooth through the straight pose (where phi is undefined). Inverse kinematics
+(`PCCArm.inverse`) is bounded least squares that keeps every segment within its reachable
+curvature.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize
+from scipy.optimize import least_squares
 
 TWO_PI = 2.0 * math.pi
 
@@ -440,82 +441,77 @@ class PCCArm:
                 seed: int = 0) -> IKResult:
         """Curvatures (and planes) that put the tip at `target` (arm frame, m), each within its bound.
 
-        Sequential least squares (scipy SLSQP) on the squared tip distance with the analytic
-        Jacobian, in Cartesian curvature (smooth through straight segments), |u_i| <= max
-        curvature as constraints; started from `initial` (or straight) and then from seeded
-        random configurations until one converges to `tolerance` (m). Targets out of reach give the
-        closest configuration found and success False.
+        Bounded nonlinear least squares (scipy's trust-region reflective) on the tip error with
+        the analytic Jacobian: planar arms in kappa_i in [-max, max], spatial arms in
+        (kappa_i in [0, max], phi_i free). Started from `initial` (kappa, or (kappa, phi)), then
+        near the straight arm, then from seeded random configurations, until one converges to
+        `tolerance` (m). A target out of reach gives the closest configuration found and
+        success False. Redundant arms have many solutions; the one returned depends on the start.
         """
         target = np.asarray(target, dtype=float)
         if target.shape != (3,):
             raise ValueError(f"target: expected a 3-vector, got shape {target.shape}")
         n = self.n_segments
         bounds = self._bounds()
+        finite = np.isfinite(bounds)
+        reach = np.where(finite, bounds, TWO_PI / np.asarray(self.lengths))
         scale = self.rest_length
         rng = np.random.default_rng(seed)
-        dim = 2 if self.spatial else 1
-
-        def unpack(x):
-            if self.spatial:
-                return x.reshape(n, 2)
-            return np.stack([x, np.zeros(n)], axis=-1)
-
-        def objective(x):
-            u = unpack(x)
-            tip = self._tip_u(u, lengths)
-            r = (tip - target) / scale
-            jac = self._jacobian_u(u, lengths) / scale  # (3, n, 2)
-            grad = np.einsum("i,ink->nk", r, jac)
-            return 0.5 * float(r @ r), (grad.reshape(-1) if self.spatial else grad[:, 0])
-
-        finite = np.isfinite(bounds)
         if self.spatial:
-            cons = [{"type": "ineq",
-                     "fun": lambda x, i=i: bounds[i] ** 2 - x[2 * i] ** 2 - x[2 * i + 1] ** 2,
-                     "jac": lambda x, i=i: _disk_jac(x, i, n)} for i in range(n) if finite[i]]
-            box = None
+            lower = np.r_[np.zeros(n), np.full(n, -np.inf)]
+            upper = np.r_[bounds, np.full(n, np.inf)]
         else:
-            cons = []
-            box = [(-b if np.isfinite(b) else None, b if np.isfinite(b) else None) for b in bounds]
+            lower, upper = -bounds, bounds
+
+        def split(x):
+            return (x[:n], x[n:]) if self.spatial else (x, None)
+
+        def residual(x):
+            k, ph = split(x)
+            return (self.tip_position(k, ph, lengths) - target) / scale
+
+        def jacobian(x):
+            k, ph = split(x)
+            return self.jacobian(k, ph, lengths) / scale
 
         starts = []
         if initial is not None:
-            kappa0, phi0 = initial if isinstance(initial, tuple) else (initial, None)
-            u0 = self._curvature_vectors(np.asarray(kappa0, dtype=float), phi0)
-            starts.append(u0.reshape(-1) if self.spatial else u0[:, 0])
-        starts.append(np.full(n * dim, 1e-3 / scale))  # near straight (exact zero is a saddle for spatial arms)
-        sample_bound = np.where(finite, bounds, 2 * math.pi / np.asarray(self.lengths))
+            k0, ph0 = initial if isinstance(initial, tuple) else (initial, None)
+            k0 = np.asarray(k0, dtype=float)
+            if self.spatial:
+                k0, ph0 = canonical_arc(k0, np.zeros(n) if ph0 is None else ph0)
+                starts.append(np.r_[k0, ph0])
+            else:
+                starts.append(k0)
+        # near straight, bending towards the target (a straight start is a saddle for phi)
+        toward = math.atan2(target[1], target[0])
+        starts.append(np.r_[0.1 * reach, np.full(n, toward)] if self.spatial
+                      else 0.1 * reach * math.copysign(1.0, target[0] if target[0] != 0 else 1.0))
         best = None
         for attempt in range(restarts + len(starts)):
             if attempt < len(starts):
                 x0 = starts[attempt]
+            elif self.spatial:
+                x0 = np.r_[rng.uniform(0.05, 0.95, n) * reach, rng.uniform(0, TWO_PI, n)]
             else:
-                u = rng.uniform(-1, 1, size=(n, dim)) * sample_bound[:, None] * 0.9
-                x0 = u.reshape(-1)
-            res = minimize(objective, x0, jac=True, method="SLSQP", bounds=box, constraints=cons,
-                           options={"maxiter": 300, "ftol": 1e-16})
-            u = unpack(res.x)
-            u = _clip_to_disk(u, bounds) if self.spatial else np.stack([np.clip(u[:, 0], -bounds, bounds), u[:, 1]], -1)
-            tip = self._tip_u(u, lengths)
-            err = float(np.linalg.norm(tip - target))
-            if best is None or err < best[1]:
-                best = (u, err, tip)
+                x0 = rng.uniform(-0.95, 0.95, n) * reach
+            x0 = np.clip(x0, lower, upper)
+            res = least_squares(residual, x0, jac=jacobian, bounds=(lower, upper), method="trf",
+                                xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=100 * n)
+            k, ph = split(res.x)
+            err = float(np.linalg.norm(residual(res.x)) * scale)
+            if best is None or err < best[0]:
+                best = (err, k.copy(), None if ph is None else ph.copy())
             if err <= tolerance:
                 break
-        u, err, tip = best
+        err, k, ph = best
         if self.spatial:
-            kappa, phi = polar_curvature(u)
+            k, ph = canonical_arc(k, ph)
+            ph = np.where(k > 0, ph, 0.0)
         else:
-            kappa, phi = u[:, 0], np.zeros(n)
-        return IKResult(kappa, phi, tip, err, err <= tolerance)
-
-    def _tip_u(self, u, lengths=None) -> np.ndarray:
-        local = arc_transform_u(u, self._lengths(lengths))
-        local[..., :3, 3] += local[..., :3, 2] * np.asarray(self.dead_lengths)[..., None]
-        acc = local[..., 0, :, :]
-        for i in range(1, self.n_segments):
-            acc = acc @ local[..., i, :, :]
-        return acc[..., :3, 3]
+            ph = np.zeros(n)
+        tip = self.tip_position(k, ph if self.spatial else None, lengths)
+        return IKResult(k, ph, tip, err, err <= tolerance)
 
     def sample_workspace(self, n: int, seed: int = 0) -> Workspace:
         """n configurations drawn uniformly within each segment's reachable curvature, and their tips.
@@ -533,19 +529,6 @@ class PCCArm:
             kappa = rng.uniform(-1.0, 1.0, size=(n, self.n_segments)) * bounds
             phi = np.zeros_like(kappa)
         return Workspace(kappa, phi, self.tip_position(kappa, phi if self.spatial else None))
-
-
-def _disk_jac(x, i, n):
-    out = np.zeros(2 * n)
-    out[2 * i] = -2 * x[2 * i]
-    out[2 * i + 1] = -2 * x[2 * i + 1]
-    return out
-
-
-def _clip_to_disk(u, bounds):
-    k = np.hypot(u[:, 0], u[:, 1])
-    factor = np.where(k > bounds, bounds / np.where(k > 0, k, 1.0), 1.0)
-    return u * factor[:, None]
 
 
 # --- the arm frame --------------------------------------------------------------------------------

@@ -1,5 +1,6 @@
 """The quasistatic model of 001 (eqs. 3-6): closed forms, its own equations, and the simulator."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -11,7 +12,6 @@ from mjsoft.quasistatic import (Member, OutOfReach, QuasistaticModel, Section, a
                                 literal_system_residual, solve_pressure, solve_strains)
 from mjsoft.reference import load_arm
 from mjsoft.sim import ArmSim
-from mjsoft.spec import ActuatorSpec
 from mjsoft.units import PSI
 
 WIDTHS = ("80", "65", "50", "35")
@@ -121,7 +121,6 @@ def test_reachable_range_and_targets_outside_it():
 
 def test_an_extending_actuator_bends_away_from_itself():
     act = load_arm("80").segments[0].actuator
-    import dataclasses
     ext = dataclasses.replace(act, kind="extending")
     qs = QuasistaticModel(width=0.08, rest_length=0.24, actuator=ext)
     st = qs.curvature(6 * PSI, actuator=0)

@@ -81,7 +81,8 @@ def run(args) -> int:
     say(f"{spec.name} segment {args.segment}: {seg.width * 1000:g} mm wide, {seg.length * 1000:g} mm long, "
         f"unloaded quasistatic model (001 eqs. 3-6)")
     say(f"  pressure      {out['pressure']:.0f} Pa ({out['pressure'] / PSI:.3f} psi) on actuator {out['actuator']}")
-    say(f"  curvature     {out['curvature']:.4f} 1/m, centre line (kappa * width = {out['curvature'] * model.width:.4f})")
+    say(f"  curvature     {out['curvature']:.4f} 1/m, centre line "
+        f"(kappa * width = {out['curvature'] * model.width:.4f})")
     say(f"  neutral axis  {out['neutral_axis'] * 1000:.2f} mm from the pressurized actuator "
         f"(the passive one is at {model.width * 1000:g} mm)")
     say(f"  arc length    {out['arc_length'] * 1000:.2f} mm (rest {seg.length * 1000:g} mm); strains "
