@@ -62,6 +62,11 @@ def site_name(segment: int, plate: int, actuator: int | None = None) -> str:
     return base if actuator is None else f"{base}_a{actuator}"
 
 
+def hinge_site_name(segment: int, joint: int, actuator: int) -> str:
+    """Routing site of an actuator in the hinge plane between plates joint-1 and joint."""
+    return f"s{segment}_j{joint}_a{actuator}"
+
+
 def pressure_tendon_name(segment: int, actuator: int) -> str:
     return f"s{segment}_a{actuator}"
 
@@ -241,6 +246,14 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
                                  rgba=rgba, **common)
         geom.fluid_ellipsoid = 1.0  # fluidshape="ellipsoid" with the default coefficients
 
+    if lay.segment >= 0:
+        # The actuator also passes through the hinge plane at its offset: the tendon then keeps its
+        # moment arm about the hinge (a chord from plate to plate would cut inside it by
+        # (d/2) sin(b/2) at a bend b), as the continuous actuator does.
+        seg = spec.segments[lay.segment]
+        for k, (x, y) in enumerate(actuator_xy(seg)):
+            body.add_site(name=hinge_site_name(lay.segment, lay.stations[0].plate, k), pos=[x, y, 0.0],
+                          size=[0.0015, 0, 0], rgba=ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)])
     for st in lay.stations:
         seg = spec.segments[st.segment]
         body.add_site(name=site_name(st.segment, st.plate), pos=[0, 0, rel(st.z)], size=[0.003, 0, 0],
@@ -258,12 +271,15 @@ def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:
             rgba = ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)]
             tendon = m.add_tendon(name=pressure_tendon_name(i, k), width=0.0015, rgba=list(rgba))
             for j in range(seg.plates):
+                if j > 0:
+                    tendon.wrap_site(hinge_site_name(i, j, k))
                 tendon.wrap_site(site_name(i, j, k))
             piece_stiffness = act.passive_stiffness / d
             for j in range(seg.plates - 1):
                 piece = m.add_tendon(name=piece_tendon_name(i, k, j), stiffness=piece_stiffness,
                                      springlength=[d, d], width=0.0005, rgba=[0, 0, 0, 0])
                 piece.wrap_site(site_name(i, j, k))
+                piece.wrap_site(hinge_site_name(i, j + 1, k))
                 piece.wrap_site(site_name(i, j + 1, k))
             actuator = m.add_actuator(name=actuator_name(i, k), target=pressure_tendon_name(i, k),
                                       trntype=mujoco.mjtTrn.mjTRN_TENDON)

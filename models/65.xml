@@ -25,6 +25,8 @@
         <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
         <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
         <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+        <site name="s0_j1_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+        <site name="s0_j1_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
         <site name="s0_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
         <site name="s0_p1_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -35,6 +37,8 @@
           <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
           <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
           <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+          <site name="s0_j2_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+          <site name="s0_j2_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
           <site name="s0_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
           <site name="s0_p2_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -45,6 +49,8 @@
             <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
             <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
             <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+            <site name="s0_j3_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+            <site name="s0_j3_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
             <site name="s0_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
             <site name="s0_p3_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -55,6 +61,8 @@
               <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
               <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
               <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+              <site name="s0_j4_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+              <site name="s0_j4_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
               <site name="s0_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
               <site name="s0_p4_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -65,6 +73,8 @@
                 <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.0045 0.012" pos="0.0325 0 0.012" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.0045 0.012" pos="-0.0325 0 0.012" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                <site name="s0_j5_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                <site name="s0_j5_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                 <site name="s0_p5" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                 <site name="s0_p5_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                 <site name="s0_p5_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -80,58 +90,78 @@
   <tendon>
     <spatial name="s0_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.24">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a0_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
     </spatial>
     <spatial name="s0_a0_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
     </spatial>
     <spatial name="s0_a0_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
     </spatial>
     <spatial name="s0_a0_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
     </spatial>
     <spatial name="s0_a0_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.24">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
     <spatial name="s0_a1_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
     </spatial>
     <spatial name="s0_a1_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
     </spatial>
     <spatial name="s0_a1_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
     </spatial>
     <spatial name="s0_a1_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
     </spatial>
     <spatial name="s0_a1_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
   </tendon>

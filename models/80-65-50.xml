@@ -25,6 +25,8 @@
         <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
         <geom size="0.0045 0.024" pos="0.04 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
         <geom size="0.0045 0.024" pos="-0.04 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+        <site name="s0_j1_a0" size="0.0015" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
+        <site name="s0_j1_a1" size="0.0015" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
         <site name="s0_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
         <site name="s0_p1_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -35,6 +37,8 @@
           <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
           <geom size="0.0045 0.024" pos="0.04 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
           <geom size="0.0045 0.024" pos="-0.04 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+          <site name="s0_j2_a0" size="0.0015" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
+          <site name="s0_j2_a1" size="0.0015" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
           <site name="s0_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
           <site name="s0_p2_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -45,6 +49,8 @@
             <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
             <geom size="0.0045 0.024" pos="0.04 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
             <geom size="0.0045 0.024" pos="-0.04 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+            <site name="s0_j3_a0" size="0.0015" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
+            <site name="s0_j3_a1" size="0.0015" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
             <site name="s0_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
             <site name="s0_p3_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -55,6 +61,8 @@
               <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
               <geom size="0.0045 0.024" pos="0.04 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
               <geom size="0.0045 0.024" pos="-0.04 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+              <site name="s0_j4_a0" size="0.0015" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
+              <site name="s0_j4_a1" size="0.0015" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
               <site name="s0_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
               <site name="s0_p4_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -69,6 +77,8 @@
                 <geom size="0.0385 0.006 0.0015" pos="0 0 0.032" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.0045 0.012" pos="0.0325 0 0.044" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.0045 0.012" pos="-0.0325 0 0.044" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                <site name="s0_j5_a0" size="0.0015" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
+                <site name="s0_j5_a1" size="0.0015" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
                 <site name="s0_p5" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                 <site name="s0_p5_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
                 <site name="s0_p5_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -82,6 +92,8 @@
                   <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                   <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                   <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                  <site name="s1_j1_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                  <site name="s1_j1_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                   <site name="s1_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                   <site name="s1_p1_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                   <site name="s1_p1_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -92,6 +104,8 @@
                     <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                     <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                     <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                    <site name="s1_j2_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                    <site name="s1_j2_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                     <site name="s1_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                     <site name="s1_p2_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                     <site name="s1_p2_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -102,6 +116,8 @@
                       <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                       <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                       <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                      <site name="s1_j3_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                      <site name="s1_j3_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                       <site name="s1_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                       <site name="s1_p3_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                       <site name="s1_p3_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -112,6 +128,8 @@
                         <geom size="0.0385 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                         <geom size="0.0045 0.024" pos="0.0325 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                         <geom size="0.0045 0.024" pos="-0.0325 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                        <site name="s1_j4_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                        <site name="s1_j4_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                         <site name="s1_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                         <site name="s1_p4_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                         <site name="s1_p4_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -126,6 +144,8 @@
                           <geom size="0.031 0.006 0.0015" pos="0 0 0.032" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.0045 0.012" pos="0.025 0 0.044" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.0045 0.012" pos="-0.025 0 0.044" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                          <site name="s1_j5_a0" size="0.0015" pos="0.0325 0 0" rgba="0.85 0.25 0.2 1"/>
+                          <site name="s1_j5_a1" size="0.0015" pos="-0.0325 0 0" rgba="0.2 0.4 0.85 1"/>
                           <site name="s1_p5" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                           <site name="s1_p5_a0" size="0.002" pos="0.0325 0 0.024" rgba="0.85 0.25 0.2 1"/>
                           <site name="s1_p5_a1" size="0.002" pos="-0.0325 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -139,6 +159,8 @@
                             <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                             <geom size="0.0045 0.024" pos="0.025 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                             <geom size="0.0045 0.024" pos="-0.025 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                            <site name="s2_j1_a0" size="0.0015" pos="0.025 0 0" rgba="0.85 0.25 0.2 1"/>
+                            <site name="s2_j1_a1" size="0.0015" pos="-0.025 0 0" rgba="0.2 0.4 0.85 1"/>
                             <site name="s2_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                             <site name="s2_p1_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                             <site name="s2_p1_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -149,6 +171,8 @@
                               <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                               <geom size="0.0045 0.024" pos="0.025 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                               <geom size="0.0045 0.024" pos="-0.025 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                              <site name="s2_j2_a0" size="0.0015" pos="0.025 0 0" rgba="0.85 0.25 0.2 1"/>
+                              <site name="s2_j2_a1" size="0.0015" pos="-0.025 0 0" rgba="0.2 0.4 0.85 1"/>
                               <site name="s2_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                               <site name="s2_p2_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                               <site name="s2_p2_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -159,6 +183,8 @@
                                 <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                                 <geom size="0.0045 0.024" pos="0.025 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                                 <geom size="0.0045 0.024" pos="-0.025 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                                <site name="s2_j3_a0" size="0.0015" pos="0.025 0 0" rgba="0.85 0.25 0.2 1"/>
+                                <site name="s2_j3_a1" size="0.0015" pos="-0.025 0 0" rgba="0.2 0.4 0.85 1"/>
                                 <site name="s2_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                                 <site name="s2_p3_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                                 <site name="s2_p3_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -169,6 +195,8 @@
                                   <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                                   <geom size="0.0045 0.024" pos="0.025 0 0.024" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                                   <geom size="0.0045 0.024" pos="-0.025 0 0.024" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                                  <site name="s2_j4_a0" size="0.0015" pos="0.025 0 0" rgba="0.85 0.25 0.2 1"/>
+                                  <site name="s2_j4_a1" size="0.0015" pos="-0.025 0 0" rgba="0.2 0.4 0.85 1"/>
                                   <site name="s2_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                                   <site name="s2_p4_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                                   <site name="s2_p4_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -179,6 +207,8 @@
                                     <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                                     <geom size="0.0045 0.012" pos="0.025 0 0.012" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
                                     <geom size="0.0045 0.012" pos="-0.025 0 0.012" type="cylinder" contype="2" rgba="0.2 0.4 0.85 1" fluidshape="ellipsoid" mass="0"/>
+                                    <site name="s2_j5_a0" size="0.0015" pos="0.025 0 0" rgba="0.85 0.25 0.2 1"/>
+                                    <site name="s2_j5_a1" size="0.0015" pos="-0.025 0 0" rgba="0.2 0.4 0.85 1"/>
                                     <site name="s2_p5" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                                     <site name="s2_p5_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                                     <site name="s2_p5_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
@@ -204,170 +234,230 @@
   <tendon>
     <spatial name="s0_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.24">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a0_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
     </spatial>
     <spatial name="s0_a0_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
     </spatial>
     <spatial name="s0_a0_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
     </spatial>
     <spatial name="s0_a0_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
     </spatial>
     <spatial name="s0_a0_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.24">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
     <spatial name="s0_a1_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
     </spatial>
     <spatial name="s0_a1_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
     </spatial>
     <spatial name="s0_a1_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
     </spatial>
     <spatial name="s0_a1_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
     </spatial>
     <spatial name="s0_a1_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
     <spatial name="s1_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.24">
       <site site="s1_p0_a0"/>
+      <site site="s1_j1_a0"/>
       <site site="s1_p1_a0"/>
+      <site site="s1_j2_a0"/>
       <site site="s1_p2_a0"/>
+      <site site="s1_j3_a0"/>
       <site site="s1_p3_a0"/>
+      <site site="s1_j4_a0"/>
       <site site="s1_p4_a0"/>
+      <site site="s1_j5_a0"/>
       <site site="s1_p5_a0"/>
     </spatial>
     <spatial name="s1_a0_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p0_a0"/>
+      <site site="s1_j1_a0"/>
       <site site="s1_p1_a0"/>
     </spatial>
     <spatial name="s1_a0_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p1_a0"/>
+      <site site="s1_j2_a0"/>
       <site site="s1_p2_a0"/>
     </spatial>
     <spatial name="s1_a0_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p2_a0"/>
+      <site site="s1_j3_a0"/>
       <site site="s1_p3_a0"/>
     </spatial>
     <spatial name="s1_a0_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p3_a0"/>
+      <site site="s1_j4_a0"/>
       <site site="s1_p4_a0"/>
     </spatial>
     <spatial name="s1_a0_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p4_a0"/>
+      <site site="s1_j5_a0"/>
       <site site="s1_p5_a0"/>
     </spatial>
     <spatial name="s1_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.24">
       <site site="s1_p0_a1"/>
+      <site site="s1_j1_a1"/>
       <site site="s1_p1_a1"/>
+      <site site="s1_j2_a1"/>
       <site site="s1_p2_a1"/>
+      <site site="s1_j3_a1"/>
       <site site="s1_p3_a1"/>
+      <site site="s1_j4_a1"/>
       <site site="s1_p4_a1"/>
+      <site site="s1_j5_a1"/>
       <site site="s1_p5_a1"/>
     </spatial>
     <spatial name="s1_a1_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p0_a1"/>
+      <site site="s1_j1_a1"/>
       <site site="s1_p1_a1"/>
     </spatial>
     <spatial name="s1_a1_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p1_a1"/>
+      <site site="s1_j2_a1"/>
       <site site="s1_p2_a1"/>
     </spatial>
     <spatial name="s1_a1_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p2_a1"/>
+      <site site="s1_j3_a1"/>
       <site site="s1_p3_a1"/>
     </spatial>
     <spatial name="s1_a1_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p3_a1"/>
+      <site site="s1_j4_a1"/>
       <site site="s1_p4_a1"/>
     </spatial>
     <spatial name="s1_a1_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s1_p4_a1"/>
+      <site site="s1_j5_a1"/>
       <site site="s1_p5_a1"/>
     </spatial>
     <spatial name="s2_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.24">
       <site site="s2_p0_a0"/>
+      <site site="s2_j1_a0"/>
       <site site="s2_p1_a0"/>
+      <site site="s2_j2_a0"/>
       <site site="s2_p2_a0"/>
+      <site site="s2_j3_a0"/>
       <site site="s2_p3_a0"/>
+      <site site="s2_j4_a0"/>
       <site site="s2_p4_a0"/>
+      <site site="s2_j5_a0"/>
       <site site="s2_p5_a0"/>
     </spatial>
     <spatial name="s2_a0_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p0_a0"/>
+      <site site="s2_j1_a0"/>
       <site site="s2_p1_a0"/>
     </spatial>
     <spatial name="s2_a0_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p1_a0"/>
+      <site site="s2_j2_a0"/>
       <site site="s2_p2_a0"/>
     </spatial>
     <spatial name="s2_a0_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p2_a0"/>
+      <site site="s2_j3_a0"/>
       <site site="s2_p3_a0"/>
     </spatial>
     <spatial name="s2_a0_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p3_a0"/>
+      <site site="s2_j4_a0"/>
       <site site="s2_p4_a0"/>
     </spatial>
     <spatial name="s2_a0_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p4_a0"/>
+      <site site="s2_j5_a0"/>
       <site site="s2_p5_a0"/>
     </spatial>
     <spatial name="s2_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.24">
       <site site="s2_p0_a1"/>
+      <site site="s2_j1_a1"/>
       <site site="s2_p1_a1"/>
+      <site site="s2_j2_a1"/>
       <site site="s2_p2_a1"/>
+      <site site="s2_j3_a1"/>
       <site site="s2_p3_a1"/>
+      <site site="s2_j4_a1"/>
       <site site="s2_p4_a1"/>
+      <site site="s2_j5_a1"/>
       <site site="s2_p5_a1"/>
     </spatial>
     <spatial name="s2_a1_e0" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p0_a1"/>
+      <site site="s2_j1_a1"/>
       <site site="s2_p1_a1"/>
     </spatial>
     <spatial name="s2_a1_e1" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p1_a1"/>
+      <site site="s2_j2_a1"/>
       <site site="s2_p2_a1"/>
     </spatial>
     <spatial name="s2_a1_e2" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p2_a1"/>
+      <site site="s2_j3_a1"/>
       <site site="s2_p3_a1"/>
     </spatial>
     <spatial name="s2_a1_e3" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p3_a1"/>
+      <site site="s2_j4_a1"/>
       <site site="s2_p4_a1"/>
     </spatial>
     <spatial name="s2_a1_e4" width="0.0005" stiffness="295.833" rgba="0 0 0 0" springlength="0.048">
       <site site="s2_p4_a1"/>
+      <site site="s2_j5_a1"/>
       <site site="s2_p5_a1"/>
     </spatial>
   </tendon>

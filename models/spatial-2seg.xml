@@ -25,6 +25,9 @@
         <joint name="s0_j1_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
         <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
         <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+        <site name="s0_j1_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+        <site name="s0_j1_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+        <site name="s0_j1_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
         <site name="s0_p1" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
         <site name="s0_p1_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -36,6 +39,9 @@
           <joint name="s0_j2_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
           <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
           <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+          <site name="s0_j2_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+          <site name="s0_j2_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+          <site name="s0_j2_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
           <site name="s0_p2" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
           <site name="s0_p2_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -47,6 +53,9 @@
             <joint name="s0_j3_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
             <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
             <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+            <site name="s0_j3_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+            <site name="s0_j3_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+            <site name="s0_j3_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
             <site name="s0_p3" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
             <site name="s0_p3_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -58,6 +67,9 @@
               <joint name="s0_j4_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
               <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
               <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+              <site name="s0_j4_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+              <site name="s0_j4_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+              <site name="s0_j4_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
               <site name="s0_p4" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
               <site name="s0_p4_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -72,6 +84,9 @@
                 <geom size="0.017 0.0125" pos="0 0 0.0225" type="cylinder" contype="2" rgba="0.45 0.45 0.45 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.017 0.0005" pos="0 0 0.035" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.017 0.005" pos="0 0 0.04" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+                <site name="s0_j5_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                <site name="s0_j5_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                <site name="s0_j5_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                 <site name="s0_p5" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                 <site name="s0_p5_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                 <site name="s0_p5_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -87,6 +102,9 @@
                   <joint name="s1_j1_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
                   <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                   <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+                  <site name="s1_j1_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                  <site name="s1_j1_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                  <site name="s1_j1_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                   <site name="s1_p1" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                   <site name="s1_p1_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                   <site name="s1_p1_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -98,6 +116,9 @@
                     <joint name="s1_j2_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
                     <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                     <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+                    <site name="s1_j2_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                    <site name="s1_j2_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                    <site name="s1_j2_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                     <site name="s1_p2" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                     <site name="s1_p2_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                     <site name="s1_p2_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -109,6 +130,9 @@
                       <joint name="s1_j3_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
                       <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                       <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+                      <site name="s1_j3_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                      <site name="s1_j3_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                      <site name="s1_j3_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                       <site name="s1_p3" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                       <site name="s1_p3_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                       <site name="s1_p3_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -120,6 +144,9 @@
                         <joint name="s1_j4_bend_y" stiffness="0.225" damping="0.00225" axis="0 1 0"/>
                         <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                         <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
+                        <site name="s1_j4_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                        <site name="s1_j4_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                        <site name="s1_j4_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                         <site name="s1_p4" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                         <site name="s1_p4_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                         <site name="s1_p4_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -132,6 +159,9 @@
                           <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.017 0.005" pos="0 0 0.005" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.017 0.0125" pos="0 0 0.0225" type="cylinder" contype="2" rgba="0.45 0.45 0.45 1" fluidshape="ellipsoid" mass="0"/>
+                          <site name="s1_j5_a0" size="0.0015" pos="0 0.0095 0" rgba="0.85 0.25 0.2 1"/>
+                          <site name="s1_j5_a1" size="0.0015" pos="-0.00822724 -0.00475 0" rgba="0.2 0.4 0.85 1"/>
+                          <site name="s1_j5_a2" size="0.0015" pos="0.00822724 -0.00475 0" rgba="0.25 0.7 0.3 1"/>
                           <site name="s1_p5" size="0.003" pos="0 0 0.01" rgba="1 1 1 1"/>
                           <site name="s1_p5_a0" size="0.002" pos="0 0.0095 0.01" rgba="0.85 0.25 0.2 1"/>
                           <site name="s1_p5_a1" size="0.002" pos="-0.00822724 -0.00475 0.01" rgba="0.2 0.4 0.85 1"/>
@@ -153,170 +183,230 @@
   <tendon>
     <spatial name="s0_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.1">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a0_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p0_a0"/>
+      <site site="s0_j1_a0"/>
       <site site="s0_p1_a0"/>
     </spatial>
     <spatial name="s0_a0_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p1_a0"/>
+      <site site="s0_j2_a0"/>
       <site site="s0_p2_a0"/>
     </spatial>
     <spatial name="s0_a0_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p2_a0"/>
+      <site site="s0_j3_a0"/>
       <site site="s0_p3_a0"/>
     </spatial>
     <spatial name="s0_a0_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p3_a0"/>
+      <site site="s0_j4_a0"/>
       <site site="s0_p4_a0"/>
     </spatial>
     <spatial name="s0_a0_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p4_a0"/>
+      <site site="s0_j5_a0"/>
       <site site="s0_p5_a0"/>
     </spatial>
     <spatial name="s0_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.1">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
     <spatial name="s0_a1_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p0_a1"/>
+      <site site="s0_j1_a1"/>
       <site site="s0_p1_a1"/>
     </spatial>
     <spatial name="s0_a1_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p1_a1"/>
+      <site site="s0_j2_a1"/>
       <site site="s0_p2_a1"/>
     </spatial>
     <spatial name="s0_a1_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p2_a1"/>
+      <site site="s0_j3_a1"/>
       <site site="s0_p3_a1"/>
     </spatial>
     <spatial name="s0_a1_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p3_a1"/>
+      <site site="s0_j4_a1"/>
       <site site="s0_p4_a1"/>
     </spatial>
     <spatial name="s0_a1_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p4_a1"/>
+      <site site="s0_j5_a1"/>
       <site site="s0_p5_a1"/>
     </spatial>
     <spatial name="s0_a2" width="0.0015" rgba="0.25 0.7 0.3 1" springlength="0.1">
       <site site="s0_p0_a2"/>
+      <site site="s0_j1_a2"/>
       <site site="s0_p1_a2"/>
+      <site site="s0_j2_a2"/>
       <site site="s0_p2_a2"/>
+      <site site="s0_j3_a2"/>
       <site site="s0_p3_a2"/>
+      <site site="s0_j4_a2"/>
       <site site="s0_p4_a2"/>
+      <site site="s0_j5_a2"/>
       <site site="s0_p5_a2"/>
     </spatial>
     <spatial name="s0_a2_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p0_a2"/>
+      <site site="s0_j1_a2"/>
       <site site="s0_p1_a2"/>
     </spatial>
     <spatial name="s0_a2_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p1_a2"/>
+      <site site="s0_j2_a2"/>
       <site site="s0_p2_a2"/>
     </spatial>
     <spatial name="s0_a2_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p2_a2"/>
+      <site site="s0_j3_a2"/>
       <site site="s0_p3_a2"/>
     </spatial>
     <spatial name="s0_a2_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p3_a2"/>
+      <site site="s0_j4_a2"/>
       <site site="s0_p4_a2"/>
     </spatial>
     <spatial name="s0_a2_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s0_p4_a2"/>
+      <site site="s0_j5_a2"/>
       <site site="s0_p5_a2"/>
     </spatial>
     <spatial name="s1_a0" width="0.0015" rgba="0.85 0.25 0.2 1" springlength="0.1">
       <site site="s1_p0_a0"/>
+      <site site="s1_j1_a0"/>
       <site site="s1_p1_a0"/>
+      <site site="s1_j2_a0"/>
       <site site="s1_p2_a0"/>
+      <site site="s1_j3_a0"/>
       <site site="s1_p3_a0"/>
+      <site site="s1_j4_a0"/>
       <site site="s1_p4_a0"/>
+      <site site="s1_j5_a0"/>
       <site site="s1_p5_a0"/>
     </spatial>
     <spatial name="s1_a0_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p0_a0"/>
+      <site site="s1_j1_a0"/>
       <site site="s1_p1_a0"/>
     </spatial>
     <spatial name="s1_a0_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p1_a0"/>
+      <site site="s1_j2_a0"/>
       <site site="s1_p2_a0"/>
     </spatial>
     <spatial name="s1_a0_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p2_a0"/>
+      <site site="s1_j3_a0"/>
       <site site="s1_p3_a0"/>
     </spatial>
     <spatial name="s1_a0_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p3_a0"/>
+      <site site="s1_j4_a0"/>
       <site site="s1_p4_a0"/>
     </spatial>
     <spatial name="s1_a0_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p4_a0"/>
+      <site site="s1_j5_a0"/>
       <site site="s1_p5_a0"/>
     </spatial>
     <spatial name="s1_a1" width="0.0015" rgba="0.2 0.4 0.85 1" springlength="0.1">
       <site site="s1_p0_a1"/>
+      <site site="s1_j1_a1"/>
       <site site="s1_p1_a1"/>
+      <site site="s1_j2_a1"/>
       <site site="s1_p2_a1"/>
+      <site site="s1_j3_a1"/>
       <site site="s1_p3_a1"/>
+      <site site="s1_j4_a1"/>
       <site site="s1_p4_a1"/>
+      <site site="s1_j5_a1"/>
       <site site="s1_p5_a1"/>
     </spatial>
     <spatial name="s1_a1_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p0_a1"/>
+      <site site="s1_j1_a1"/>
       <site site="s1_p1_a1"/>
     </spatial>
     <spatial name="s1_a1_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p1_a1"/>
+      <site site="s1_j2_a1"/>
       <site site="s1_p2_a1"/>
     </spatial>
     <spatial name="s1_a1_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p2_a1"/>
+      <site site="s1_j3_a1"/>
       <site site="s1_p3_a1"/>
     </spatial>
     <spatial name="s1_a1_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p3_a1"/>
+      <site site="s1_j4_a1"/>
       <site site="s1_p4_a1"/>
     </spatial>
     <spatial name="s1_a1_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p4_a1"/>
+      <site site="s1_j5_a1"/>
       <site site="s1_p5_a1"/>
     </spatial>
     <spatial name="s1_a2" width="0.0015" rgba="0.25 0.7 0.3 1" springlength="0.1">
       <site site="s1_p0_a2"/>
+      <site site="s1_j1_a2"/>
       <site site="s1_p1_a2"/>
+      <site site="s1_j2_a2"/>
       <site site="s1_p2_a2"/>
+      <site site="s1_j3_a2"/>
       <site site="s1_p3_a2"/>
+      <site site="s1_j4_a2"/>
       <site site="s1_p4_a2"/>
+      <site site="s1_j5_a2"/>
       <site site="s1_p5_a2"/>
     </spatial>
     <spatial name="s1_a2_e0" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p0_a2"/>
+      <site site="s1_j1_a2"/>
       <site site="s1_p1_a2"/>
     </spatial>
     <spatial name="s1_a2_e1" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p1_a2"/>
+      <site site="s1_j2_a2"/>
       <site site="s1_p2_a2"/>
     </spatial>
     <spatial name="s1_a2_e2" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p2_a2"/>
+      <site site="s1_j3_a2"/>
       <site site="s1_p3_a2"/>
     </spatial>
     <spatial name="s1_a2_e3" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p3_a2"/>
+      <site site="s1_j4_a2"/>
       <site site="s1_p4_a2"/>
     </spatial>
     <spatial name="s1_a2_e4" width="0.0005" rgba="0 0 0 0" springlength="0.02">
       <site site="s1_p4_a2"/>
+      <site site="s1_j5_a2"/>
       <site site="s1_p5_a2"/>
     </spatial>
   </tendon>

@@ -154,25 +154,17 @@ def test_eqs_1_to_3_on_the_simulated_chamber_lengths_give_the_simulated_tip():
 
 
 def test_chamber_statics_against_the_unloaded_simulation():
-    # The sim's chamber tendons run as chords between plates 20 mm apart; about the mid-interval
-    # hinge their moment arm is r cos(b/2) - (d/2) sin(b/2), not r, at hinge angle b. The gap
-    # to the continuum statics therefore grows with the bend: 1.7 % at 10 kPa, 7 % at 90 kPa.
+    # The chamber tendons pass through the hinge planes at the chamber radius, so their moment
+    # arm about each hinge stays r at any bend (a plate-to-plate chord would lose
+    # (d/2) sin(b/2): 9 % at 90 kPa). What is left is the discretization of the arc.
     spec = statics_spec(load_arm("spatial-2seg").replace(gravity=False))
     sim = ArmSim(spec)
     st = ChamberStatics.from_segment(spec.segments[0])
-    gaps = []
-    for p in (10e3, 90e3):
+    for p in (10e3, 50e3, 90e3):
         sim.set_pressures([p, 0, 0, 0, 0, 0])
         sim.settle(max_time=60)
         want = float(st.solve([p, 0, 0]).curvature)
-        gaps.append(1 - sim.curvatures()[0] / want)
-        hinge = sim.curvatures()[0] * sim.arc_lengths()[0] / (spec.segments[0].plates - 1)
-        arm_ratio = math.cos(hinge / 2) - spec.segments[0].plate_spacing / (2 * D) * math.sin(hinge / 2)
-        print(f"{p / 1e3:g} kPa: sim {sim.curvatures()[0]:.4f} 1/m, statics {want:.4f} 1/m, gap {gaps[-1]:.4f}, "
-              f"moment-arm estimate {1 - arm_ratio:.4f}")
-        assert gaps[-1] == pytest.approx(1 - arm_ratio, abs=0.015)
-    assert 0 < gaps[0] < 0.02
-    assert gaps[1] > gaps[0]
+        assert sim.curvatures()[0] == pytest.approx(want, rel=0.015), p
 
 
 def test_angle_correction_moves_the_model_towards_the_loaded_simulation():
