@@ -24,12 +24,12 @@ from mjsoft.spec import ArmSpec, SegmentSpec
 class Component:
     """A rigid lump of mass lumped into one body: inertia about its own COM, arm-frame axes."""
 
-    kind: str  # plate | tube | fitting | body | dead
+    kind: str  # plate | tube | fitting | body | dead | tip
     mass: float
     com: np.ndarray
     inertia: np.ndarray
     volume: float  # displaced medium volume (air inside tubes counts as displaced)
-    shape: str = "none"  # box (size: full lx, ly, lz) | cylinder (size: radius, length) | none
+    shape: str = "none"  # box (full lx, ly, lz) | cylinder (radius, length) | sphere (radius) | none
     size: tuple[float, ...] = ()
     actuator: int = -1  # which actuator a tube or fitting belongs to
 
@@ -122,15 +122,24 @@ def tip_z(spec: ArmSpec) -> float:
 
 
 def _plate_component(seg: SegmentSpec, z: float) -> Component:
+    """A plate, less the holes its actuator tubes pass through (the tubes' span counts them).
+
+    With an elastomer body the plates are slices of it: they may add mass but no volume.
+    """
     shape, (a, b) = plate_cross_section(seg)
     t = seg.plate.thickness
     if shape == "box":
         volume = a * b * t
-        mass = seg.plate.density * volume
-        return _component("plate", mass, [0, 0, z], box_inertia(mass, a, b, t), volume, "box", (a, b, t))
-    volume = math.pi * a**2 / 4 * t
+        inertia_shape = ("box", (a, b, t))
+    else:
+        volume = math.pi * a**2 / 4 * t
+        inertia_shape = ("cylinder", (a / 2, t))
+    if seg.actuator.wall_thickness > 0:
+        volume -= seg.n_actuators * math.pi * (seg.actuator.outer_diameter / 2) ** 2 * t
     mass = seg.plate.density * volume
-    return _component("plate", mass, [0, 0, z], tube_inertia(mass, a / 2, 0.0, t), volume, "cylinder", (a / 2, t))
+    inertia = box_inertia(mass, a, b, t) if shape == "box" else tube_inertia(mass, a / 2, 0.0, t)
+    displaced = 0.0 if seg.body is not None else volume
+    return _component("plate", mass, [0, 0, z], inertia, displaced, *inertia_shape)
 
 
 def _span_components(seg: SegmentSpec, z0: float, z1: float, xy: np.ndarray) -> list[Component]:
@@ -230,6 +239,12 @@ def arm_layout(spec: ArmSpec) -> list[BodyLayout]:
                     body.stations.append(first)
                     body.components.extend(_station_components(nxt, first, starts[i + 1]))
             bodies.append(body)
+    if spec.tip is not None:
+        radius = (3.0 * spec.tip.volume / (4.0 * math.pi)) ** (1.0 / 3.0)
+        z = spec.rest_length + radius
+        inertia = 0.4 * spec.tip.mass * radius**2 * np.eye(3)
+        bodies[-1].components.append(_component("tip", spec.tip.mass, [0, 0, z], inertia, spec.tip.volume,
+                                                "sphere" if radius > 0 else "none", (radius,)))
     return bodies
 
 

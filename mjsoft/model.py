@@ -231,7 +231,7 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
         return z - lay.origin_z
 
     common = dict(contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, mass=0.0, density=0.0)
-    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "dead": DEAD_RGBA}
+    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "dead": DEAD_RGBA, "tip": DEAD_RGBA}
     for comp in lay.components:
         if comp.shape == "none":
             continue
@@ -240,6 +240,9 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
         if comp.shape == "box":
             size = [v / 2 for v in comp.size]
             geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=size, pos=pos, rgba=rgba, **common)
+        elif comp.shape == "sphere":
+            geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[comp.size[0], 0, 0], pos=pos,
+                                 rgba=rgba, **common)
         else:
             radius, length = comp.size
             geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, length / 2, 0], pos=pos,

@@ -99,7 +99,11 @@ class ActuatorSpec:
 
 @dataclass(frozen=True)
 class PlateSpec:
-    """A radial support plate. Planar: a bar of length width + 2*margin; spatial: a disc."""
+    """A radial support plate. Planar: a bar of length width + 2*margin; spatial: a disc.
+
+    The actuator tubes pass through holes in it. On a segment with an elastomer body the plates
+    are slices of that body: their density adds mass, but they displace nothing of their own.
+    """
 
     thickness: float = quantity("length", ">0", doc="along the arm")
     depth: float = quantity("length", ">0", doc="across the bending plane (planar); ignored for discs")
@@ -159,6 +163,14 @@ class SegmentSpec:
 
 
 @dataclass(frozen=True)
+class TipSpec:
+    """A payload at the tip (a gripper or tool), lumped as a sphere of the given volume."""
+
+    mass: float = quantity("mass", ">0")
+    volume: float = quantity("volume", ">=0", 0.0, doc="displaced volume (buoyancy, drag)")
+
+
+@dataclass(frozen=True)
 class MediumSpec:
     kind: str = choice(("water", "air"), "water")
     density: float = quantity("density", ">=0", 1000.0)
@@ -192,6 +204,7 @@ class ArmSpec:
     gravity: bool = True
     base: BaseSpec = field(default_factory=BaseSpec)
     simulation: SimulationSpec = field(default_factory=SimulationSpec)
+    tip: TipSpec | None = None
 
     def __post_init__(self):
         validate(self)
@@ -321,6 +334,7 @@ def _convert(f: dataclasses.Field, raw: Any, path: str) -> Any:
             raise SpecError(f"{path}: expected a string, got {raw!r}")
         return raw
     nested = {"ActuatorSpec": ActuatorSpec, "PlateSpec": PlateSpec, "BodySpec | None": BodySpec,
+              "TipSpec | None": TipSpec,
               "MediumSpec": MediumSpec, "BaseSpec": BaseSpec, "SimulationSpec": SimulationSpec}
     if f.type in nested:
         return from_table(nested[f.type], raw, path)
@@ -434,7 +448,7 @@ def describe_fields(cls=ArmSpec, prefix: str = "") -> list[tuple[str, str, str]]
         meta = f.metadata
         unit = SI_UNIT.get(meta.get("dim", ""), "")
         sub = {"segments": SegmentSpec, "actuator": ActuatorSpec, "plate": PlateSpec, "body": BodySpec,
-               "medium": MediumSpec, "base": BaseSpec, "simulation": SimulationSpec}.get(f.name)
+               "medium": MediumSpec, "base": BaseSpec, "simulation": SimulationSpec, "tip": TipSpec}.get(f.name)
         if sub is not None:
             label = f"{name}[]" if f.name == "segments" else name
             rows.extend(describe_fields(sub, label + "."))

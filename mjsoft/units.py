@@ -15,6 +15,7 @@ PSI = 6894.757293168361  # Pa per psi (exact by definition of the pound-force an
 SI_UNIT = {
     "length": "m",
     "area": "m^2",
+    "volume": "m^3",
     "mass": "kg",
     "time": "s",
     "pressure": "Pa",
@@ -33,6 +34,7 @@ SI_UNIT = {
 _FACTORS: dict[str, dict[str, float]] = {
     "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "in": 0.0254},
     "area": {"m^2": 1.0, "m2": 1.0, "cm^2": 1e-4, "cm2": 1e-4, "mm^2": 1e-6, "mm2": 1e-6},
+    "volume": {"m^3": 1.0, "m3": 1.0, "cm^3": 1e-6, "cm3": 1e-6, "mm^3": 1e-9, "mm3": 1e-9, "l": 1e-3, "ml": 1e-6},
     "mass": {"kg": 1.0, "g": 1e-3, "mg": 1e-6},
     "time": {"s": 1.0, "ms": 1e-3, "us": 1e-6, "min": 60.0},
     "pressure": {"Pa": 1.0, "kPa": 1e3, "MPa": 1e6, "bar": 1e5, "psi": PSI},

@@ -12,7 +12,7 @@ from mjsoft.kinematics import PCCArm, world_to_arm
 from mjsoft.reference import load_arm
 from mjsoft.sim import ArmSim
 
-D = 0.0095  # chamber circle radius of spatial-2seg
+D = load_arm("spatial-2seg").segments[0].offset  # chamber circle radius of spatial-2seg
 
 
 def pcc_lengths(kappa, phi, s, d=D):

@@ -180,7 +180,8 @@ def spec_mass_and_com(spec):
     masses, zs = [], []
     for seg, start in zip(spec.segments, segment_starts(spec)):
         a = seg.actuator
-        plate_vol = (seg.width + 2 * seg.plate.margin) * seg.plate.depth * seg.plate.thickness
+        holes = seg.n_actuators * np.pi * (a.outer_diameter / 2) ** 2 * seg.plate.thickness
+        plate_vol = (seg.width + 2 * seg.plate.margin) * seg.plate.depth * seg.plate.thickness - holes
         for j in range(seg.plates):
             masses.append(seg.plate.density * plate_vol)
             zs.append(start + j * seg.plate_spacing)
@@ -214,5 +215,6 @@ def test_spatial_arm_mass_matches_its_body():
     for seg in spec.segments:
         r, bore = seg.body.diameter / 2, seg.actuator.inner_diameter / 2
         total += seg.body.density * np.pi * (r**2 * (seg.length + seg.dead_length) - 3 * bore**2 * seg.length)
+    total += spec.tip.mass
     assert sim.model.body_mass.sum() == pytest.approx(total, rel=1e-9)
     assert sum(b.mass for b in arm_layout(spec)) == pytest.approx(total, rel=1e-9)
