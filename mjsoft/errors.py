@@ -1,7 +1,8 @@
 """Errors a user can cause and fix: the CLI prints their one-line message, never a traceback."""
 
 from mjsoft.logs.reader import LogError
-from mjsoft.sim import SimulationUnstable
+from mjsoft.quasistatic import OutOfReach
+from mjsoft.sim import SettleTimeout, SimulationUnstable
 from mjsoft.spec import SpecError
 from mjsoft.units import UnitError
 
@@ -14,5 +15,5 @@ class MissingDependency(RuntimeError):
     """An optional extra (or system library) a command needs is not installed; says what to install."""
 
 
-USER_ERRORS = (SpecError, UnitError, LogError, UsageError, MissingDependency, SimulationUnstable,
-               FileNotFoundError, IsADirectoryError, PermissionError)
+USER_ERRORS = (SpecError, UnitError, LogError, UsageError, MissingDependency, SimulationUnstable, SettleTimeout,
+               OutOfReach, FileNotFoundError, IsADirectoryError, PermissionError)
