@@ -65,7 +65,8 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
         "no logging": None,
         "state only (display channels off)": dict(display_rate=1e-9),
         f"full rate: state every step + display {DISPLAY_RATE:g} Hz (default)": {},
-        "state every step + display 25 Hz": dict(display_rate=25.0),
+        **{f"state every step + display {rate:g} Hz": dict(display_rate=rate)
+           for rate in (5.0, 10.0, 25.0) if rate != DISPLAY_RATE},
         "state every step + display every step": dict(every=1),
     }
     # Runs of every configuration alternate, in a shuffled order each round, and each is compared

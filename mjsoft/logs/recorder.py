@@ -29,6 +29,7 @@ mjsoft.logs.wire; that is what keeps recording every step within a few microseco
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import math
@@ -87,15 +88,20 @@ def model_digest(model: mujoco.MjModel) -> str:
     return hashlib.sha256(buffer.tobytes()).hexdigest()
 
 
+# Templates depend only on the shape of a model (names, counts), so one process building many
+# logs of the same arm (a dataset) builds each template once.
+@functools.lru_cache(maxsize=64)
 def _vector_template(cls, field: str, n: int) -> wire.Template:
     return wire.Template(lambda v, s, ns: cls(time=v[0], **{field: v[1:]}), n + 1)
 
 
+@functools.lru_cache(maxsize=64)
 def _segments_template(n: int) -> wire.Template:
     return wire.Template(lambda v, s, ns: msg.Segments(time=v[0], curvature=v[1:n + 1], arc_length=v[n + 1:2 * n + 1],
                                                          bending_plane=v[2 * n + 1:]), 3 * n + 1)
 
 
+@functools.lru_cache(maxsize=1)
 def _wrench_template() -> wire.Template:
     def build(v, s, ns):
         return msg.Wrench(time=v[0], force=msg.Vector3(x=v[1], y=v[2], z=v[3]),
@@ -103,6 +109,7 @@ def _wrench_template() -> wire.Template:
     return wire.Template(build, 7)
 
 
+@functools.lru_cache(maxsize=1)
 def _pose_template() -> wire.Template:
     def build(v, s, ns):
         pose = PoseInFrame(frame_id="world")
@@ -157,7 +164,6 @@ class Recorder:
         self._last_time: float | None = None
         self._calls = 0
         self._next_frame = -math.inf
-        self._frames: list[tuple] = []
         self._scene_written = False
 
         self._tendons = np.array([t for seg in sim._tendons for t in seg], dtype=np.intp)
@@ -170,6 +176,19 @@ class Recorder:
         self._base = sim._base_body
         self._mount = np.array(sim.spec.base.position, dtype=float)
         nu, nseg = m.nu, sim.spec.n_segments
+        # What a display frame copies from mjData, side by side in one row of a preallocated buffer.
+        shapes = {"time": (), "ctrl": (nu,), "act": (nu,), "length": (nu,), "sites": (len(self._site_ids), 3),
+                  "mats": (len(self._mat_ids), 9), "weld": (6,), "base_mat": (9,), "base_pos": (3,),
+                  "body_pos": (m.nbody - 1, 3), "body_quat": (m.nbody - 1, 4)}
+        self._fields, start = {}, 0
+        for name, shape in shapes.items():
+            size = int(np.prod(shape))
+            self._fields[name] = (slice(start, start + size), shape)
+            start += size
+        self._frame_buffer = np.empty((FRAME_BATCH, start))
+        self._frame_views = [tuple(row[sl].reshape(shape) for sl, shape in self._fields.values())
+                             for row in self._frame_buffer]
+        self._n_frames = 0
         self._transforms = TransformsTemplate(m)
         self._templates = {
             "/actuators/command": _vector_template(msg.Pressures, "pressure", nu),
@@ -238,12 +257,19 @@ class Recorder:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
             self._next_frame = (math.floor(t / period + 1e-9) + 1) * period - 1e-9
-        d = self._data
-        self._frames.append((t, d.ctrl.copy(), d.act.copy(), d.ten_length[self._tendons],
-                             d.site_xpos[self._site_ids], d.site_xmat[self._mat_ids],
-                             self.sim.weld_generalized_force(), d.xmat[self._base].copy(),
-                             d.xpos[self._base].copy(), d.xpos[1:].copy(), d.xquat[1:].copy()))
-        if len(self._frames) >= FRAME_BATCH:
+        d, base = self._data, self._base
+        time_, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = \
+            self._frame_views[self._n_frames]
+        time_[...] = t
+        ctrl[:], act[:] = d.ctrl, d.act
+        np.take(d.ten_length, self._tendons, out=length)
+        np.take(d.site_xpos, self._site_ids, axis=0, out=sites)
+        np.take(d.site_xmat, self._mat_ids, axis=0, out=mats)
+        weld[:] = self.sim.weld_generalized_force()
+        base_mat[:], base_pos[:] = d.xmat[base], d.xpos[base]
+        body_pos[:], body_quat[:] = d.xpos[1:], d.xquat[1:]
+        self._n_frames += 1
+        if self._n_frames == FRAME_BATCH:
             self._flush_frames()
 
     def _get_row(self, row: np.ndarray) -> None:
@@ -291,23 +317,25 @@ class Recorder:
         if n:
             rows = self._rows[:n]
             self._last_row = rows[-1].copy()
-            data = (wire.double_field(1, rows[0, 0]) + wire.int_field(2, n) + wire.int_field(3, STATE_SPEC)
-                    + wire.int_field(4, self.control_spec)
-                    + wire.packed_doubles(5, rows[:, :self._n_state]) + wire.packed_doubles(6, rows[:, self._n_state:])
-                    + wire.int_field(7, self._first_row))
+            # One copy of each column block and one join: this runs every `block` steps on ~170 kB.
+            state, control = rows[:, :self._n_state].tobytes(), rows[:, self._n_state:].tobytes()
+            data = b"".join((wire.double_field(1, rows[0, 0]), wire.int_field(2, n), wire.int_field(3, STATE_SPEC),
+                             wire.int_field(4, self.control_spec), wire.varint(5 << 3 | 2), wire.varint(len(state)),
+                             state, wire.varint(6 << 3 | 2), wire.varint(len(control)), control,
+                             wire.int_field(7, self._first_row)))
             self.writer.write_serialized(STATE_TOPIC, data, rows[0, 0])
             self._first_row += n
             self._n_rows = 0
 
     def _flush_frames(self) -> None:
-        if self._frames:
-            frames, self._frames = self._frames, []
-            self._write_frames(frames)
+        n, self._n_frames = self._n_frames, 0
+        if n:
+            rows = self._frame_buffer[:n]
+            self._write_frames(*(rows[:, sl].reshape((n,) + shape) for sl, shape in self._fields.values()))
 
-    def _write_frames(self, frames: list[tuple]) -> None:
+    def _write_frames(self, time, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos,
+                      body_quat) -> None:
         w, spec = self.writer, self.sim.spec
-        time, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = (
-            np.array(column) for column in zip(*frames))
         stamps = np.round(time * 1e9).astype(np.int64)
         if not self._scene_written:
             w.write(SCENE_TOPIC, arm_scene(self.sim.model, int(stamps[0])), time[0])

@@ -14,6 +14,8 @@ Frame ids are the MuJoCo body names (`s0_p0`, ...); the fixed frame is "world".
 
 from __future__ import annotations
 
+import functools
+
 import mujoco
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
@@ -92,11 +94,19 @@ class TransformsTemplate:
 
     def __init__(self, model: mujoco.MjModel):
         self.names = body_names(model)
-        self.template = Template(self._build, 7 * len(self.names))
+        self.template = _transforms_template(tuple(self.names))
 
-    def _build(self, values, seconds, nanos):
+    def encode_many(self, xpos: np.ndarray, xquat: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
+        """xpos (frames, bodies, 3) and xquat (frames, bodies, 4; w x y z) of bodies 1.., MuJoCo order."""
+        values = np.concatenate([xpos, xquat], axis=-1).reshape(len(stamps_ns), -1)
+        return self.template.encode_many(values, stamps_ns)
+
+
+@functools.lru_cache(maxsize=64)
+def _transforms_template(names: tuple[str, ...]) -> Template:
+    def build(values, seconds, nanos):
         msg = FrameTransforms()
-        for i, name in enumerate(self.names):
+        for i, name in enumerate(names):
             t = msg.transforms.add()
             t.timestamp.seconds, t.timestamp.nanos = seconds, nanos
             t.parent_frame_id, t.child_frame_id = WORLD, name
@@ -104,11 +114,7 @@ class TransformsTemplate:
             t.translation.x, t.translation.y, t.translation.z = x, y, z
             t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w = qx, qy, qz, qw
         return msg
-
-    def encode_many(self, xpos: np.ndarray, xquat: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        """xpos (frames, bodies, 3) and xquat (frames, bodies, 4; w x y z) of bodies 1.., MuJoCo order."""
-        values = np.concatenate([xpos, xquat], axis=-1).reshape(len(stamps_ns), -1)
-        return self.template.encode_many(values, stamps_ns)
+    return Template(build, 7 * len(names))
 
 
 class ActuatorLinesTemplate:
@@ -134,12 +140,26 @@ class ActuatorLinesTemplate:
             order += list(range(point, point + 3 * count)) + list(range(colour + 3 * a, colour + 3 * a + 3))
             point += 3 * count
         self._order = np.array(order)
-        self.template = Template(self._build, int(3 * sum(self.counts) + 3 * len(self.ids)))
+        self.template = _lines_template(tuple(self.ids), tuple(self.counts))
 
-    def _build(self, values, seconds, nanos):
+    def colours(self, pressure: np.ndarray) -> np.ndarray:
+        """(frames, actuators, 3): grey when vented, the actuator's colour at its rating."""
+        frac = np.clip(pressure / self.rating, 0.0, 1.0)[..., None]
+        return np.asarray(VENTED_RGB) + frac * (self.full_rgb - np.asarray(VENTED_RGB))
+
+    def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
+        """site_xpos (frames, len(site_ids), 3) of self.site_ids; pressure (frames, actuators) in Pa."""
+        frames = len(stamps_ns)
+        values = np.concatenate([site_xpos.reshape(frames, -1), self.colours(pressure).reshape(frames, -1)], axis=1)
+        return self.template.encode_many(values[:, self._order], stamps_ns)
+
+
+@functools.lru_cache(maxsize=64)
+def _lines_template(ids: tuple[str, ...], counts: tuple[int, ...]) -> Template:
+    def build(values, seconds, nanos):
         update = SceneUpdate()
         pos = 0
-        for entity_id, count in zip(self.ids, self.counts):
+        for entity_id, count in zip(ids, counts):
             entity = update.entities.add()
             entity.timestamp.seconds, entity.timestamp.nanos = seconds, nanos
             entity.frame_id, entity.id = WORLD, entity_id
@@ -154,14 +174,4 @@ class ActuatorLinesTemplate:
             line.color.CopyFrom(Color(r=values[pos], g=values[pos + 1], b=values[pos + 2], a=1.0))
             pos += 3
         return update
-
-    def colours(self, pressure: np.ndarray) -> np.ndarray:
-        """(frames, actuators, 3): grey when vented, the actuator's colour at its rating."""
-        frac = np.clip(pressure / self.rating, 0.0, 1.0)[..., None]
-        return np.asarray(VENTED_RGB) + frac * (self.full_rgb - np.asarray(VENTED_RGB))
-
-    def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        """site_xpos (frames, len(site_ids), 3) of self.site_ids; pressure (frames, actuators) in Pa."""
-        frames = len(stamps_ns)
-        values = np.concatenate([site_xpos.reshape(frames, -1), self.colours(pressure).reshape(frames, -1)], axis=1)
-        return self.template.encode_many(values[:, self._order], stamps_ns)
+    return Template(build, int(3 * sum(counts) + 3 * len(ids)))

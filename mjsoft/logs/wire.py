@@ -185,7 +185,7 @@ class Template:
         else:
             codes = np.full(frames, 17)
         out: list[bytes] = [b""] * frames
-        for code in np.unique(codes).tolist():
+        for code in sorted(set(codes.tolist())):
             key = (code // 16, code % 16)
             rows = np.flatnonzero(codes == code)
             proto, index, byte_index, sec_index, nsec_index = self._shape(key)

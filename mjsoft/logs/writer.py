@@ -9,6 +9,7 @@ is never confused with one whose writer was killed (whose readable prefix stays 
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import json
 import os
 import platform
@@ -22,7 +23,7 @@ import mujoco
 import numpy as np
 from mcap.well_known import MessageEncoding
 from mcap.writer import CompressionType, Writer
-from mcap_protobuf.schema import register_schema
+from mcap_protobuf.schema import build_file_descriptor_set
 
 import mjsoft
 from mjsoft.spec import ArmSpec, spec_hash, spec_to_toml
@@ -31,9 +32,10 @@ from mjsoft.spec import ArmSpec, spec_hash, spec_to_toml
 # step; 2: MjStateBlock + MjKeyframe, display channels at a display rate, Foxglove scene and tf.
 LOG_FORMAT = 2
 PROFILE = "mjsoft"
-# Chunk compression. The state stream is doubles that compress little (about 1.3-1.5x) whatever
-# the codec; lz4 does it at ~800 MB/s, zstd at ~150 MB/s, which at every step of a simulation
-# costs ~2 us against ~10 us (benchmarks/bench_logs.py). zstd makes files ~12 % smaller.
+# Chunk compression. The state stream is doubles that compress little (1.33x with lz4, 1.5x with
+# zstd); at every step of a simulation lz4 costs ~2 us (4 % of a 50 us step) and zstd ~10 us,
+# so logs are written uncompressed by default and compressed where size matters more than time
+# (LogWriter(compression="lz4"), or afterwards with the `mcap` CLI).
 COMPRESSION = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
 
 
@@ -109,6 +111,12 @@ def batch_appender(writer: Writer):
     return append
 
 
+@functools.lru_cache(maxsize=None)
+def _schema(message_class) -> tuple[str, bytes]:
+    """(full name, serialized FileDescriptorSet) of a protobuf message type, built once per process."""
+    return message_class.DESCRIPTOR.full_name, build_file_descriptor_set(message_class).SerializeToString()
+
+
 def default_log_path(command: str, name: str, root: str | Path = "logs") -> Path:
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S_%fZ")
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
@@ -120,7 +128,7 @@ class LogWriter:
 
     def __init__(self, path: str | Path, *, spec: ArmSpec, mjcf: str, command: str,
                  config: dict[str, Any] | None = None, seed: int | None = None,
-                 chunk_size: int = 1 << 20, compression: str = "lz4", flush_interval: float = 2.0):
+                 chunk_size: int = 1 << 20, compression: str = "none", flush_interval: float = 2.0):
         if compression not in COMPRESSION:
             raise ValueError(f"compression: must be one of {', '.join(COMPRESSION)}, got {compression!r}")
         self.path = Path(path)
@@ -131,6 +139,7 @@ class LogWriter:
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
         self._append = batch_appender(self._writer)
         self._channels: dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}  # one schema record per message type
         self._before_close: list = []
         # A chunk is written when full (chunk_size) or when this many wall-clock seconds have passed
         # since the last one, so a killed run loses at most a few seconds of its log.
@@ -156,7 +165,10 @@ class LogWriter:
     def channel(self, topic: str, message_class) -> int:
         """Register a topic for a protobuf message class (once); returns its channel id."""
         if topic not in self._channels:
-            schema_id = register_schema(self._writer, message_class)
+            name, data = _schema(message_class)
+            schema_id = self._schema_ids.get(name)
+            if schema_id is None:
+                schema_id = self._schema_ids[name] = self._writer.register_schema(name, "protobuf", data)
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding=MessageEncoding.Protobuf, schema_id=schema_id)
         return self._channels[topic]
