@@ -10,7 +10,6 @@ import mujoco
 import numpy as np
 import pytest
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
-from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 from logs_support import demo_log, record_run  # noqa: F401 - demo_log is a fixture
 from mjsoft.curvature import arc_length, circle_curvature_2d, planar_curvature
@@ -265,3 +264,15 @@ def test_batch_appender_writes_what_add_message_writes():
         w.finish()
         files.append(out.getvalue())
     assert files[0] == files[1]
+
+
+@pytest.mark.parametrize("compression", ["lz4", "zstd"])
+def test_compressed_logs_read_the_same(tmp_path, compression):
+    plain = LogReader(record_run(tmp_path / "plain.mcap", steps=60))
+    packed = LogReader(record_run(tmp_path / f"{compression}.mcap", steps=60, compression=compression))
+    assert packed.size < plain.size
+    for topic in ("/mujoco/state", "/segments", "/tip/pose"):
+        a, b = plain.arrays(topic), packed.arrays(topic)
+        assert a.keys() == b.keys()
+        for key in a:
+            np.testing.assert_array_equal(a[key], b[key])

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from logs_support import demo_log, record_run  # noqa: F401 - demo_log is a fixture
+from logs_support import demo_log  # noqa: F401 - a fixture
 from mjsoft.cli import main
 from mjsoft.logs import LogReader, LogWriter, Recorder
 from mjsoft.logs.export import export

@@ -164,7 +164,6 @@ def test_newer_log_format_is_recognised(tmp_path, monkeypatch):
 def test_format_1_log_is_read_and_replay_says_what_it_lacks(tmp_path, capsys):
     """A log as mjsoft 0.1.0 wrote it: one MjState message per step, no keyframe."""
     path = tmp_path / "old.mcap"
-    from mcap_protobuf.writer import Writer as ProtobufWriter  # noqa: F401 - only to be sure it exists
     from mcap_protobuf.schema import register_schema
 
     with open(path, "wb") as f:
