@@ -250,3 +250,26 @@ def test_video_without_a_gl_backend_says_what_to_install(demo_log, tmp_path):
     last = result.stderr.strip().splitlines()[-1]
     assert last.startswith("mjsoft replay: error: no OpenGL backend") and "apt-get install" in last
     assert "Traceback" not in result.stderr
+
+
+def test_derived_channels_at_every_step(demo_log, tmp_path):
+    """Recomputed from the states: commands exact at every step, and the live readings of each
+    frame are those of the state one step earlier (MuJoCo's positions after mj_step lag by one)."""
+    from mjsoft.logs.derive import derive
+
+    path, live = demo_log
+    reader = LogReader(path)
+    derived = derive(reader)
+    times = derived["/segments"]["time"]
+    assert len(times) == 601
+    np.testing.assert_array_equal(derived["/actuators/command"]["pressure"], [live[t]["ctrl"] for t in times])
+    logged = reader.arrays("/segments")
+    wrench = reader.arrays("/base/wrench")
+    for k, t in enumerate(logged["time"][1:], start=1):
+        row = int(np.searchsorted(times, t))
+        assert times[row] == t
+        np.testing.assert_allclose(logged["curvature"][k], derived["/segments"]["curvature"][row - 1], atol=1e-12)
+        np.testing.assert_allclose(wrench["force.z"][k], derived["/base/wrench"]["force.z"][row - 1], rtol=1e-12)
+    out, counts = export(reader, tmp_path / "derived.npz", ["/segments"], derived=True)
+    data = np.load(out)
+    assert counts["/derived/segments"] == 601 and data["derived/segments/curvature"].shape == (601, 3)

@@ -40,6 +40,9 @@ def register(sub) -> None:
     export.add_argument("--export", type=Path, metavar="OUT",
                         help="write channels to OUT.npz, or OUT.parquet (needs pip install 'mjsoft[parquet]')")
     export.add_argument("--topics", help="comma-separated topics to export (default: every numeric one)")
+    export.add_argument("--derived", action="store_true",
+                        help="also export pressures, lengths, segment shapes, base wrench and tip pose "
+                             "recomputed from the state at every recorded step (as derived/<topic>)")
     p.add_argument("--start", type=float, metavar="S", help="export/render from this simulated time, s")
     p.add_argument("--end", type=float, metavar="S", help="export/render up to this simulated time, s")
     p.set_defaults(func=run)
@@ -61,7 +64,7 @@ def run(args) -> int:
         from mjsoft.logs.export import export
 
         topics = [t.strip() for t in args.topics.split(",") if t.strip()] if args.topics else None
-        path, counts = export(reader, args.export, topics, args.start, args.end)
+        path, counts = export(reader, args.export, topics, args.start, args.end, derived=args.derived)
         say(f"exported {len(counts)} topic(s) to {path}: " + ", ".join(f"{t} {n} rows" for t, n in counts.items()))
     if args.video is not None:
         from mjsoft.logs.render import View, render_video

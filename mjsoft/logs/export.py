@@ -8,7 +8,9 @@
   instants (the state stream at every step, display channels at the display rate) is empty
   (null) there. Spec and run metadata go in the file's key-value metadata.
 
-Topics without numbers (the scene, the transforms) are left out unless asked for by name.
+Topics without numbers (the scene, the transforms) are left out unless asked for by name. With
+derived=True (`--derived`), the display channels recomputed from the state stream at every
+recorded step are added as `derived/<topic>/<field>`.
 """
 
 from __future__ import annotations
@@ -27,10 +29,12 @@ FORMATS = (".npz", ".parquet")
 
 
 def export(reader: LogReader, out: str | Path, topics: list[str] | None = None,
-           start: float | None = None, end: float | None = None) -> tuple[Path, dict[str, int]]:
+           start: float | None = None, end: float | None = None,
+           derived: bool = False) -> tuple[Path, dict[str, int]]:
     """Write the chosen topics (default: every numeric one) between start and end (s, inclusive).
 
-    Returns the path written and the number of rows kept per topic.
+    With `derived`, the display channels recomputed at every recorded step (mjsoft.logs.derive)
+    are added as `/derived/<topic>`. Returns the path written and the rows kept per topic.
     """
     out = Path(out)
     if out.suffix not in FORMATS:
@@ -57,6 +61,13 @@ def export(reader: LogReader, out: str | Path, topics: list[str] | None = None,
             keep &= stamp <= np.rint(end * 1e9)
         tables[topic] = {name: values[keep] for name, values in columns.items()
                          if values.dtype != object}
+    if derived:
+        from mjsoft.logs.derive import DERIVED, derive
+
+        wanted = [t for t in DERIVED if not topics or t in topics]
+        for topic, columns in derive(reader, start, end).items():
+            if topic in wanted:
+                tables[f"/derived{topic}"] = columns
     meta = _metadata(reader)
     if out.suffix == ".npz":
         _write_npz(out, tables, meta)
