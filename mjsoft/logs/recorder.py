@@ -52,10 +52,12 @@ from mjsoft.spec import spec_hash
 S = mujoco.mjtState
 STATE_SPEC = int(S.mjSTATE_FULLPHYSICS)
 KEYFRAME_SPEC = int(S.mjSTATE_INTEGRATION)
-# Hz of simulated time. Each frame costs ~60 us (8 messages), so this is what sets the logging
-# overhead (benchmarks/bench_logs.py); 10 Hz is a fluid plot of the arm's motions (ramps of
-# seconds, pressure lag 150 ms, flows of 0.3-0.5 Hz) and a usable 3D replay.
-DISPLAY_RATE = 10.0
+# Hz of simulated time. Each frame costs ~50-60 us (eight messages), a step's state ~3-4 us, so
+# this sets the logging overhead (benchmarks/bench_logs.py): 5 Hz keeps it near 10 % of a 50 us
+# step. The display channels are for looking at a run (plots of seconds-long ramps, the 3D view,
+# whose transforms a viewer interpolates); analysis at full rate reads the state stream, or the
+# channels recomputed at every step (replay --export --derived).
+DISPLAY_RATE = 5.0
 BLOCK_ROWS = 256  # steps per /mujoco/state message (2 s at 8 ms)
 # Display frames are computed and written in batches of this many: the fits and encoders are
 # vectorized over the batch, so their fixed cost per call is shared (a killed run loses at most
