@@ -103,6 +103,30 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
           f"last log (every step) {size / 1e6:.2f} MB")
 
 
+def in_loop_share(steps: int, folder: Path) -> None:
+    """A second view, less sensitive to the machine's load: within one run, the time spent in
+    record() against the time spent in step(), each timed around the call itself. It leaves out
+    what recording costs the step through the caches, which the paired runs above include."""
+    sim = ArmSim(SPEC)
+    writer = LogWriter(folder / "share.mcap", spec=SPEC, mjcf=MJCF, command="bench")
+    recorder = Recorder(sim, writer)
+    clock, in_step, in_record = time.perf_counter, 0.0, 0.0
+    peak = 12 * PSI
+    for k in range(steps):
+        sim.data.ctrl[0] = peak * (1.0 - abs(2.0 * k / steps - 1.0))
+        a = clock()
+        sim.step()
+        b = clock()
+        recorder.record()
+        in_step, in_record = in_step + b - a, in_record + clock() - b
+    start = clock()
+    writer.close()
+    in_record += clock() - start
+    print(f"\nIn one run of {steps} steps at the default rates: step() {in_step / steps * 1e6:.1f} us, record() "
+          f"{in_record / steps * 1e6:.2f} us per step (close included): {in_record / in_step * 100:.1f} % of the "
+          f"simulation time")
+
+
 def reading(steps: int, repeats: int, folder: Path) -> None:
     path = folder / "read.mcap"
     steps = max(steps, 25_000)  # 200 s simulated: ~20,000 messages, so that opening the file is amortized
@@ -149,6 +173,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
         overhead(args.steps, args.repeats, folder)
+        in_loop_share(max(args.steps, 20_000), folder)
         reading(args.steps, args.repeats, folder)
         resimulation(args.steps, args.repeats, folder)
 

@@ -37,6 +37,7 @@ class CheckResult:
     worst_time: float | None
     model_identical: bool | None  # rebuilt model's MJB digest equals the logged one (None: not logged)
     wall: float  # s spent re-simulating
+    cpu: float  # CPU s spent re-simulating
     run_wall: float | None  # s the logged run took between its first and last record, if known
     method: str
     notes: list[str] = field(default_factory=list)
@@ -81,7 +82,7 @@ def check(path, *, method: str = "auto", progress=None) -> CheckResult:
     resimulated = np.empty_like(states.state)
     bounds = [k[0] for k in states.keyframes] + [len(states.state)]
     total_steps = int(sum(_steps_between(states.time[a:b], dt).sum() for a, b in zip(bounds[:-1], bounds[1:])))
-    done, used, start = 0, set(), time.perf_counter()
+    done, used, start, cpu = 0, set(), time.perf_counter(), time.process_time()
     for (row, _, spec_bits, kf_state, _), end in zip(states.keyframes, bounds[1:]):
         steps = _steps_between(states.time[row:end], dt)
         initial, warmstart, inputs_default = _restart(model, data, kf_state, spec_bits, states.control_spec)
@@ -101,7 +102,7 @@ def check(path, *, method: str = "auto", progress=None) -> CheckResult:
         done += int(steps.sum())
         if progress is not None:
             progress(done, total_steps)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
 
     deviation, worst_row = _compare(states.state, resimulated, model)
     run_wall = None
@@ -111,7 +112,8 @@ def check(path, *, method: str = "auto", progress=None) -> CheckResult:
     return CheckResult(steps=total_steps, rows=len(states.state), keyframes=len(states.keyframes),
                        max_deviation=deviation, worst_row=worst_row,
                        worst_time=None if worst_row is None else float(states.time[worst_row]),
-                       model_identical=identical, wall=wall, run_wall=run_wall, method="+".join(sorted(used)),
+                       model_identical=identical, wall=wall, cpu=cpu, run_wall=run_wall,
+                       method="+".join(sorted(used)),
                        notes=notes)
 
 
