@@ -125,7 +125,8 @@ def run_check(reader: LogReader, tolerance: float) -> int:
 
     result = check(reader)
     for line in result.notes:
-        note(f"note: {line}")
+        if line != reader.problem:  # already said when the log was opened
+            note(f"note: {line}")
     rate = result.steps / result.wall if result.wall > 0 else float("inf")
     line = (f"re-simulated {result.steps} steps from spec.toml and {result.keyframes} keyframe(s) in "
             f"{result.wall:.3f} s ({rate:,.0f} steps/s, {result.method})")

@@ -182,14 +182,13 @@ class LogReader:
                         last_time = t if last_time is None else max(last_time, t)
             except LogError as exc:
                 error = str(exc)
-        where = f"t = {last_time:.3f} s" if last_time is not None else "before any message"
+        where = f"messages stamped up to t = {last_time:.3f} s" if last_time is not None else "no message"
         if error is not None:
             return error
         if self.finished:
-            return (f"{self.path}: its index (summary section) is damaged; read front to back instead, "
-                    f"messages up to {where}")
+            return f"{self.path}: its index (summary section) is damaged; read front to back instead ({where})"
         return (f"{self.path}: incomplete log (the writer did not finish it): readable up to byte "
-                f"{end:,} of {self.size:,}, messages up to {where}")
+                f"{end:,} of {self.size:,}, {where}")
 
     def _stream_records(self, f) -> Iterator[tuple[object, int]]:
         """(record, byte offset after it) front to back, chunks opened; stops cleanly at a truncation.
