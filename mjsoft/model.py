@@ -111,9 +111,8 @@ def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
     parent, parent_z = m.worldbody, None
     for lay in layouts:
         if parent_z is None:
-            body = parent.add_body(name=lay.name, pos=list(spec.base.position), quat=pointing_quat(spec.base.pointing))
-            base_joint = body.add_freejoint(name=BASE_JOINT)
-            base_joint.armature = BASE_ARMATURE
+            body = add_welded_base(m, lay.name, spec.base.position, pointing_quat(spec.base.pointing),
+                                   spec.simulation.timestep)
         else:
             body = parent.add_body(name=lay.name, pos=[0.0, 0.0, lay.origin_z - parent_z])
             _add_joints(body, spec, lay)
@@ -126,15 +125,27 @@ def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
     parent.add_site(name=TIP_SITE, pos=[0.0, 0.0, spec.rest_length - last.origin_z], size=[0.004, 0, 0],
                     rgba=[1, 0.8, 0, 1])
     _add_tendons_and_actuators(m, spec)
+    return m
+
+
+def add_welded_base(m: mujoco.MjSpec, name: str, position, quat, timestep: float):
+    """A free body at the mount point held to the world by a stiff weld: the mount and its sensor.
+
+    The weld's force is the full wrench on the mount (fluid and buoyancy included), read by
+    mjsoft.sim.weld_wrench; the free joint's armature stands for the mount and carriage.
+    Returns the body, to which the caller adds the arm.
+    """
+    body = m.worldbody.add_body(name=name, pos=list(position), quat=list(quat))
+    base_joint = body.add_freejoint(name=BASE_JOINT)
+    base_joint.armature = BASE_ARMATURE
     weld = m.add_equality(name=BASE_WELD, type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
-                          name1=BASE_BODY, name2="world",
-                          solref=[max(0.005, 2.0 * spec.simulation.timestep), 1.0])
+                          name1=name, name2="world", solref=[max(0.005, 2.0 * timestep), 1.0])
     # Anchor at the mount point (body2 = world coordinates); zero relative quaternion means "the
     # pose at qpos0"; torquescale 1 m weighs rotation and translation alike.
     weld.data[:] = 0.0
-    weld.data[0:3] = list(spec.base.position)
+    weld.data[0:3] = list(position)
     weld.data[10] = 1.0
-    return m
+    return body
 
 
 def arm_model(spec: ArmSpec) -> mujoco.MjModel:

@@ -192,19 +192,31 @@ class ArmSim:
 
     def base_wrench(self) -> Wrench:
         """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
-        m, d = self.model, self.data
-        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld))
-        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, self._base_dofs]
-        weld = jac.T @ d.efc_force[rows]
-        # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
-        # what it passes on to the arm is the weld force less its own inertial force.
-        armature = m.dof_armature[self._base_dofs] * d.qacc[self._base_dofs]
-        generalized = weld - armature
-        # Free-joint dofs: translation in world axes, rotation in the base body's axes, about its origin.
-        force_on_arm = generalized[:3]
-        rot = d.xmat[self._base_body].reshape(3, 3)
-        torque_on_arm = rot @ generalized[3:]
-        # Move the torque from the base body origin to the mount point (they differ by the weld's give).
-        lever = d.xpos[self._base_body] - self._mount
-        torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
-        return Wrench(force=-force_on_arm, torque=-torque_on_arm)
+        return weld_wrench(self.model, self.data, self._weld, self._base_body, self._mount)
+
+
+def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body: int,
+                mount: np.ndarray) -> Wrench:
+    """Wrench on the mount of a free base body held by a weld (see mjsoft.model.add_welded_base).
+
+    The one reading of a mount's 6-axis sensor, shared by every model built that way (the arms,
+    and rigid comparison arms): what the weld holds, less the mount's own inertial force.
+    """
+    m, d = model, data
+    adr = m.jnt_dofadr[m.body_jntadr[base_body]]
+    dofs = slice(adr, adr + 6)
+    rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
+    jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
+    weld_force = jac.T @ d.efc_force[rows]
+    # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
+    # what it passes on to the arm is the weld force less its own inertial force.
+    armature = m.dof_armature[dofs] * d.qacc[dofs]
+    generalized = weld_force - armature
+    # Free-joint dofs: translation in world axes, rotation in the base body's axes, about its origin.
+    force_on_arm = generalized[:3]
+    rot = d.xmat[base_body].reshape(3, 3)
+    torque_on_arm = rot @ generalized[3:]
+    # Move the torque from the base body origin to the mount point (they differ by the weld's give).
+    lever = d.xpos[base_body] - mount
+    torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
+    return Wrench(force=-force_on_arm, torque=-torque_on_arm)
