@@ -13,7 +13,7 @@ import sys
 from mjsoft import __version__
 from mjsoft.errors import USER_ERRORS
 
-COMMANDS = ["demo", "build", "spec", "qs", "fk"]
+COMMANDS = ["demo", "build", "spec", "qs", "fk", "experiment"]
 
 
 def make_parser() -> argparse.ArgumentParser:

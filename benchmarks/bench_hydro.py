@@ -1,0 +1,345 @@
+"""Hydrodynamic loads of the moving spatial arm, side by side with 004 (issue 6).
+
+Runs the full experiment of tasks/hydro.toml (4 amplitudes x 3 frequencies x 5 trials, towing at
+4 speeds x 5 trials, the rigid comparison), prints the tables, the ratio of every simulated cell
+to 004's figure, the targets and the trends; then what moves the cells that 004 gives figures
+for (stroke profile, added mass, damping, plate-disc drag, the meaning of "frequency", the
+zeroing of the transducer), and the drag of the held arm against closed forms.
+
+Targets (issue 6): force < 1 N and torque < 0.08 N m in every cell; 004's trends with amplitude
+and frequency; every cell within a factor of 2 of 004, or an explanation of which modelling
+choice moves it.
+
+    python benchmarks/bench_hydro.py [--task tasks/hydro.toml] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import time
+
+import mujoco
+import numpy as np
+
+from mjsoft.hydro import (PAPER_FORCE_LIMIT, PAPER_STROKES, PAPER_TORQUE_LIMIT, StrokeTask, add_strip_added_mass,
+                          arm_strip_added_mass, load_task, paper_figures, rigid_table, run_experiment, run_trial,
+                          stroke_table, towing_table)
+from mjsoft.layout import total_mass, total_volume
+from mjsoft.reference import load_arm
+from mjsoft.sim import ArmSim
+
+
+def say(text=""):
+    print(text, flush=True)
+
+
+def check(label: str, ok: bool) -> str:
+    return f"  [{'PASS' if ok else 'FAIL'}] {label}"
+
+
+def trends(cells) -> list[str]:
+    """004's trends, measured on the simulated cells."""
+    by = {(round(c.amplitude * 1e3), round(c.frequency * 1e3)): c for c in cells}
+    amps = sorted({a for a, _ in by})
+    freqs = sorted({f for _, f in by})
+    force = {k: c.stat("force")[0] for k, c in by.items()}
+    torque = {k: c.stat("torque")[0] for k, c in by.items()}
+    out = []
+    for f in freqs:
+        seq = [force[(a, f)] for a in amps]
+        out.append(check(f"force grows with amplitude at {f / 1e3:g} Hz: "
+                         + " < ".join(f"{v:.3f}" for v in seq), all(np.diff(seq) > 0)))
+        seq = [torque[(a, f)] for a in amps]
+        out.append(check(f"torque grows with amplitude at {f / 1e3:g} Hz: "
+                         + " < ".join(f"{v:.4f}" for v in seq), all(np.diff(seq) > 0)))
+    for a in amps:
+        seq = [force[(a, f)] for f in freqs]
+        out.append(check(f"force grows with frequency at {a} mm: " + " < ".join(f"{v:.3f}" for v in seq),
+                         all(np.diff(seq) > 0)))
+    lo, hi = amps[0], amps[-1]
+    if 300 in freqs and 500 in freqs:
+        g3 = force[(hi, 300)] / force[(lo, 300)] - 1
+        g5 = force[(hi, 500)] / force[(lo, 500)] - 1
+        out.append(check(f"force grows faster with amplitude at 0.5 Hz than at 0.3 Hz: {g5:+.0%} vs {g3:+.0%} "
+                         f"(004: +146% vs +60%)", g5 > g3))
+        t3 = torque[(hi, 300)] / torque[(lo, 300)] - 1
+        out.append(f"         torque growth {lo}->{hi} mm at 0.3 Hz: {t3:+.0%} (004: +47%)")
+        out.append(f"         force 0.5 Hz / 0.3 Hz at {lo} mm: {force[(lo, 500)] / force[(lo, 300)]:.2f} (004: 2.08); "
+                   f"torque at {lo} mm: {torque[(lo, 500)] / torque[(lo, 300)]:.2f} (004: 2.36), at {hi} mm: "
+                   f"{torque[(hi, 500)] / torque[(hi, 300)]:.2f} (004: 3.81)")
+    if 300 in freqs and 400 in freqs:
+        ratios = [force[(a, 400)] / force[(a, 300)] for a in amps]
+        out.append(f"         force 0.4 Hz / 0.3 Hz: {', '.join(f'{r:.2f}' for r in ratios)} "
+                   f"(004: 'remained similar', i.e. about 1)")
+    return out
+
+
+def paper_ratios(cells) -> tuple[list[str], int, int]:
+    lines, within, total = [], 0, 0
+    for c in cells:
+        pf, pt = c.paper
+        for name, value, paper in (("force", c.stat("force")[0], pf), ("torque", c.stat("torque")[0], pt)):
+            if paper is None:
+                continue
+            ratio = value / paper
+            total += 1
+            within += 0.5 <= ratio <= 2.0
+            lines.append(f"    {c.frequency:.1f} Hz {c.amplitude * 1e3:4.0f} mm {name:6s}: sim {value:.4f}, 004 {paper:.3f}, "
+                         f"sim/004 {ratio:.2f}{'' if 0.5 <= ratio <= 2 else '  (outside 0.5-2)'}")
+    return lines, within, total
+
+
+# --- what moves the cells: one nominal trial per variant and cell --------------------------
+
+
+def plate_geoms(spec, model) -> list[int]:
+    """Geoms of the plate discs (inside the body on the spatial arm)."""
+    half = {seg.plate.thickness / 2 for seg in spec.segments}
+    return [g for g in range(model.ngeom)
+            if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and any(abs(model.geom_size[g, 1] - h) < 1e-12
+                                                                             for h in half)]
+
+
+def sensitivity(task, spec, calibration) -> None:
+    cells = sorted(PAPER_STROKES, key=lambda k: (k[1], k[0]))
+    st = task.strokes
+
+    def strip(model):
+        add_strip_added_mass(model, arm_strip_added_mass(spec, model))
+
+    def no_plates(model):
+        model.geom_fluid[plate_geoms(spec, model), 0] = 0.0
+
+    damped = spec.replace(segments=tuple(dataclasses.replace(
+        s, body=dataclasses.replace(s.body, damping_time=3 * s.body.damping_time)) for s in spec.segments))
+    variants = [
+        ("baseline (task as is)", spec, st, None, 1.0),
+        ("profile step", spec, dataclasses.replace(st, profile="step"), None, 1.0),
+        ("added mass strip", spec, st, strip, 1.0),
+        ("step + added mass", spec, dataclasses.replace(st, profile="step"), strip, 1.0),
+        ("plate discs without fluid", spec, st, no_plates, 1.0),
+        ("body damping x3 (30 ms)", damped, st, None, 1.0),
+        ("f = one move per 1/f", spec, st, None, 0.5),
+    ]
+    say("\nwhat moves the cells 004 gives figures for (nominal arm, one trial each; calibration of the task "
+        "reused: none of these changes the statics)")
+    head = "  variant                     " + "".join(f"  {a:3d}mm {f / 1e3:.1f}Hz: F T mm" for a, f in cells)
+    say(head)
+    rows = []
+    for name, arm, strokes, hook, fscale in variants:
+        wall = time.perf_counter()
+        values = []
+        for a, f in cells:
+            trial = run_trial(arm, calibration, strokes, a / 1e3, f / 1e3 * fscale, model_hook=hook)
+            values.append(trial)
+        rows.append((name, values))
+        text = "".join(f"  {t.force:6.3f} {t.torque:6.4f} {t.amplitude * 1e3:3.0f}" for t in values)
+        say(f"  {name:28s}{text}  ({time.perf_counter() - wall:.0f} s)")
+    say("  " + "-" * (len(head) - 2))
+    say("  004                         " + "".join(
+        f"  {'  -   ' if PAPER_STROKES[k][0] is None else f'{PAPER_STROKES[k][0]:6.3f}'} "
+        f"{'  -   ' if PAPER_STROKES[k][1] is None else f'{PAPER_STROKES[k][1]:6.3f}'} {k[0]:3d}" for k in cells))
+    for name, values in rows:
+        if name in ("baseline (task as is)", "step + added mass"):
+            say(f"  {name + ', raw':28s}" + "".join(f"  {t.raw_force:6.3f} {t.raw_torque:6.4f}    " for t in values)
+                + "  (not zeroed: the net weight, 0.13 N, included)")
+    say("  ratio sim/004 per variant (force, torque):")
+    for name, values in rows:
+        parts = []
+        for (a, f), t in zip(cells, values):
+            pf, pt = paper_figures(a / 1e3, f / 1e3)
+            parts.append(f"{'-' if pf is None else f'{t.force / pf:.2f}'}/{'-' if pt is None else f'{t.torque / pt:.2f}'}")
+        say(f"    {name:28s} " + "  ".join(f"{p:>10s}" for p in parts))
+
+
+# --- drag of the held arm against closed forms ----------------------------------------------
+
+
+def semi_axes(model, g) -> np.ndarray:
+    """Semi-axes of a geom's equivalent ellipsoid (cylinders: radius, radius, half-length)."""
+    size = model.geom_size[g]
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
+        return np.array([size[0], size[0], size[1]])
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+        return np.array(size[:3])
+    raise ValueError(f"geom {g}: only cylinders and boxes are handled here")
+
+
+def ellipsoid_drag_coefficient(model, data, geoms, flow: np.ndarray) -> float:
+    """Sum over geoms of C_blunt A_proj + C_slender (A_max - A_proj) for a flow along `flow` (world):
+    MuJoCo's quadratic drag is rho * this * U^2 (docs: computation/fluid.rst)."""
+    total = 0.0
+    for g in geoms:
+        r = semi_axes(model, g)
+        u = data.geom_xmat[g].reshape(3, 3).T @ flow
+        a_proj = math.pi * math.sqrt((r[1] * r[2] * u[0]) ** 2 + (r[2] * r[0] * u[1]) ** 2 + (r[0] * r[1] * u[2]) ** 2)
+        rs = np.sort(r)
+        a_max = math.pi * rs[2] * rs[1]
+        blunt, slender = model.geom_fluid[g, 1], model.geom_fluid[g, 2]
+        total += blunt * a_proj + slender * (a_max - a_proj)
+    return total
+
+
+def held_arm_force(spec, speed: float, hook=None) -> np.ndarray:
+    """Mean zeroed base force of the unpressurized arm in a current along world +y (N)."""
+    sim = ArmSim(spec.replace(medium=dataclasses.replace(spec.medium, current=(0.0, speed, 0.0))))
+    if hook is not None:
+        hook(sim.model)
+    sim.model.opt.wind[:] = 0.0
+    sim.reset(settle=True)
+    zero = sim.base_wrench().force
+    sim.model.opt.wind[:] = [0.0, speed, 0.0]
+    sim.run(6.0)
+    forces = []
+    for _ in range(40):
+        sim.run(0.05)
+        forces.append(sim.base_wrench().force - zero)
+    return np.mean(forces, axis=0)
+
+
+def drag_closed_forms(spec) -> None:
+    sim = ArmSim(spec)
+    model = sim.model
+    rho = spec.medium.density
+    geoms = [g for g in range(model.ngeom) if model.geom_fluid[g, 0] > 0]
+    plates = plate_geoms(spec, model)
+    hull = [g for g in geoms if g not in plates]
+    flow = np.array([0.0, 1.0, 0.0])
+    c_all = ellipsoid_drag_coefficient(model, sim.data, geoms, flow)
+    c_hull = ellipsoid_drag_coefficient(model, sim.data, hull, flow)
+    diameter = spec.segments[0].body.diameter
+    length = spec.rest_length
+    c_one = 0.5 * math.pi * diameter / 2 * length / 2  # one ellipsoid of the whole 34 x 250 mm cylinder
+    say("\ndrag of the straight arm held across a current (base force along the current, zeroed; N)")
+    say("  U m/s   simulated (vertical)   MuJoCo formula, straight   hull only (no discs) (vertical), formula"
+        "   one 34x250 mm ellipsoid   1/2 rho Cd D L U^2, Cd 0.8 / 1.2")
+
+    def no_plates(m):
+        m.geom_fluid[plate_geoms(spec, m), 0] = 0.0
+
+    for u in (0.1, 0.2, 0.3):
+        full = held_arm_force(spec, u)
+        hull_only = held_arm_force(spec, u, no_plates)
+        say(f"  {u:5.2f}   {full[1]:9.3f} ({full[2]:+.3f})   {rho * c_all * u**2:24.3f}   "
+            f"{hull_only[1]:13.3f} ({hull_only[2]:+.3f}), {rho * c_hull * u**2:.3f}   {rho * c_one * u**2:23.3f}"
+            f"   {0.5 * rho * 0.8 * diameter * length * u**2:.3f} / {0.5 * rho * 1.2 * diameter * length * u**2:.3f}")
+    cd = 2 * c_all / (diameter * length)
+    say(f"  equivalent Cd of the arm model (on D x L): {cd:.2f}; without the plate discs: "
+        f"{2 * c_hull / (diameter * length):.2f}; one ellipsoid: {2 * c_one / (diameter * length):.2f} "
+        f"(pi/4); a real cylinder of L/D = {length / diameter:.1f} at Re = U D / nu = "
+        f"{0.3 * diameter / 1e-6:.0f}: about 0.8-1.2")
+
+
+def first_bending_mode(spec, hook=None, pressure=30e3) -> tuple[float, float]:
+    """Frequency (Hz) and damping ratio of the free swing in the stroke plane after the pressure
+    is released (the valve lag smooths the release); damping from the log decrement of peaks 2-6."""
+    from scipy.signal import find_peaks
+
+    from mjsoft.hydro import stroke_plane
+
+    sim = ArmSim(spec)
+    if hook is not None:
+        hook(sim.model)
+        sim.reset()
+    plane = stroke_plane(spec, StrokeTask())
+    sim.reset(settle=True)
+    rest = sim.tip_pose()[0]
+    sim.set_pressures(plane.pressures(pressure))
+    sim.run(15.0)
+    sim.set_pressures(plane.pressures(0.0))
+    offsets = []
+    for _ in range(int(15.0 / sim.model.opt.timestep)):
+        sim.step()
+        offsets.append(plane.direction @ (sim.tip_pose()[0] - rest))
+    x = np.array(offsets)
+    h = sim.model.opt.timestep
+    crossings = np.flatnonzero(np.diff(np.sign(x)))
+    frequency = 1.0 / (2 * np.mean(np.diff(crossings[:7])) * h)
+    peaks, _ = find_peaks(np.abs(x))
+    amps = np.abs(x)[peaks][1:7]
+    delta = 2 * np.mean(np.log(amps[:-1] / amps[1:]))  # per cycle
+    return frequency, delta / math.sqrt(4 * math.pi**2 + delta**2)
+
+
+def added_mass_summary(spec) -> None:
+    sim = ArmSim(spec)
+    strip = sum(m for _, m in arm_strip_added_mass(spec, sim.model))
+    volume = total_volume(spec)
+    say(f"\nadded mass: the arm is {total_mass(spec) * 1e3:.0f} g and displaces {volume * 1e6:.0f} cm^3 "
+        f"({spec.medium.density * volume * 1e3:.0f} g of water); strip theory gives {strip * 1e3:.0f} g of added "
+        f"mass for sideways motion. MuJoCo 4.0.1 applies none of it (its ellipsoid model drops the "
+        f"-m_A dv/dt term), so the simulated inertial load is that of the arm alone.")
+
+    def strip(model):
+        add_strip_added_mass(model, arm_strip_added_mass(spec, model))
+
+    f0, z0 = first_bending_mode(spec)
+    f1, z1 = first_bending_mode(spec, strip)
+    say(f"first bending mode in the stroke plane (free swing after release from 30 kPa): {f0:.2f} Hz, damping "
+        f"ratio {z0:.2f}; with the strip added mass: {f1:.2f} Hz, {z1:.2f}. The strokes at 0.3-0.5 Hz drive the "
+        f"arm at {0.3 / f0:.2f}-{0.5 / f0:.2f} of its first mode ({0.3 / f1:.2f}-{0.5 / f1:.2f} with added mass).")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--task", default=None, help="experiment file (default: tasks/hydro.toml)")
+    parser.add_argument("--quick", action="store_true", help="2 trials per cell, towing at 0 and 0.3 m/s only")
+    args = parser.parse_args()
+    task = load_task(args.task) if args.task else load_task()
+    if args.quick:
+        task = task.replace(strokes=dataclasses.replace(task.strokes, trials=2),
+                            towing=dataclasses.replace(task.towing, speeds=(0.0, 0.3), trials=2))
+    spec = load_arm(task.arm)
+    say(f"mjsoft bench_hydro: {spec.name}, {task.strokes.trials} trials per cell, profile {task.strokes.profile}, "
+        f"added mass {task.added_mass}, seed {task.seed}; MuJoCo {mujoco.__version__}")
+    wall = time.perf_counter()
+    progress_every = max(1, task.strokes.trials)
+    count = {"n": 0}
+
+    def progress(text):
+        count["n"] += 1
+        if text.startswith("[") and count["n"] % progress_every:
+            return
+        print("   ", text, flush=True)
+
+    result = run_experiment(task, spec, progress=progress)
+    experiment_wall = time.perf_counter() - wall
+    say(f"\nfull experiment: {experiment_wall:.0f} s wall on one core")
+    cal = result.calibration
+    say(f"stroke calibration: reach {cal.reach * 1e3:.1f} mm either side at {cal.pressures[-1] / 1e3:g} kPa "
+        f"({2 * cal.reach * 1e3:.0f} mm end to end): every amplitude up to 200 mm is reachable"
+        if all(c.reachable for c in result.strokes) else "some amplitudes are beyond reach (flagged below)")
+    say("\nstrokes: peak base force and torque (zeroed at rest in still water), mean +- std")
+    say(stroke_table(result.strokes))
+    lines, within, total = paper_ratios(result.strokes)
+    say("\nratio to 004 where it gives a figure:")
+    for line in lines:
+        say(line)
+    say("\ntargets")
+    fmax = max(c.stat("force")[0] for c in result.strokes)
+    tmax = max(c.stat("torque")[0] for c in result.strokes)
+    worst_f = max(max(t.force for t in c.trials) for c in result.strokes)
+    worst_t = max(max(t.torque for t in c.trials) for c in result.strokes)
+    say(check(f"force < {PAPER_FORCE_LIMIT:g} N in every cell (largest mean {fmax:.3f} N, largest trial {worst_f:.3f} N)",
+              worst_f < PAPER_FORCE_LIMIT))
+    say(check(f"torque < {PAPER_TORQUE_LIMIT:g} N m in every cell (largest mean {tmax:.4f}, largest trial "
+              f"{worst_t:.4f} N m)", worst_t < PAPER_TORQUE_LIMIT))
+    say(check(f"within a factor of 2 of 004: {within} of {total} figures (the others: see the sensitivity below)",
+              within == total))
+    for line in trends(result.strokes):
+        say(line)
+    say("\ntowing (A = 120 mm, 0.5 Hz, current across the stroke plane)")
+    say(towing_table(result.towing))
+    say("\nrigid comparison")
+    say(rigid_table(result.strokes, result.rigid, task.rigid.mass, total_mass(spec)))
+    added_mass_summary(spec)
+    wall = time.perf_counter()
+    sensitivity(task, spec, cal)
+    drag_closed_forms(spec)
+    say(f"\nsensitivity and drag checks: {time.perf_counter() - wall:.0f} s wall")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,428 @@
+"""Hydrodynamic loads (issue 6): the physics the experiment relies on, against closed forms, and
+a reduced run of the experiment itself (one cell, two trials; the full grid is in
+benchmarks/bench_hydro.py)."""
+
+import dataclasses
+import importlib.util
+import json
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from conftest import ROOT, reference
+from mjsoft.cli import main
+from mjsoft.hydro import (HydroTask, RigidArmSim, RigidArmSpec, StrokeTask, TowingTask, add_strip_added_mass,
+                          arm_strip_added_mass, bending_weights, calibrate, current_direction, load_task,
+                          paper_figures, rigid_path, run_strokes, run_towing, static_wrench, stroke_plane,
+                          task_from_dict, trial_seed)
+from mjsoft.layout import total_mass, total_volume
+from mjsoft.logs import LogReader
+from mjsoft.model import BASE_BODY, GRAVITY
+from mjsoft.sim import ArmSim
+from mjsoft.spec import SpecError
+
+SPATIAL = "spatial-2seg"
+STROKES = StrokeTask()
+
+
+def vacuum(spec):
+    return spec.replace(medium=dataclasses.replace(spec.medium, density=0.0, viscosity=0.0))
+
+
+def with_current(spec, current):
+    return spec.replace(medium=dataclasses.replace(spec.medium, current=tuple(current)))
+
+
+@pytest.fixture(scope="module")
+def calibration():
+    return calibrate(reference(SPATIAL), STROKES)
+
+
+# --- the fluid model -------------------------------------------------------------------------
+
+FREE_SPHERE = """<mujoco><option density="1000" viscosity="0" gravity="0 0 {g}" timestep="0.001"/>
+<worldbody><body><freejoint/><geom type="sphere" size="0.05" mass="1" fluidshape="ellipsoid"/></body>
+</worldbody></mujoco>"""
+
+
+def initial_acceleration(model, force):
+    data = mujoco.MjData(model)
+    data.xfrc_applied[1, 0] = force
+    for _ in range(10):
+        mujoco.mj_step(model, data)
+    return data.qvel[0] / data.time
+
+
+def test_mujoco_leaves_out_the_added_mass_acceleration_term():
+    # Potential flow: a sphere accelerating in water carries half its displaced water with it,
+    # a = F / (m + rho V / 2). MuJoCo's ellipsoid model applies no -m_A dv/dt term: a = F / m.
+    model = mujoco.MjModel.from_xml_string(FREE_SPHERE.format(g=0))
+    volume = 4 / 3 * math.pi * 0.05**3
+    assert initial_acceleration(model, 1.0) == pytest.approx(1.0, rel=1e-3)
+    assert 1.0 / (1.0 + 500 * volume) < 0.8  # what potential flow says: 21 % less
+
+
+def test_strip_added_mass_adds_inertia_and_keeps_weight_less_buoyancy():
+    model = mujoco.MjModel.from_xml_string(FREE_SPHERE.format(g=-GRAVITY))
+    model.body_gravcomp[1] = 0.3
+    net_before = model.body_mass[1] * (1 - model.body_gravcomp[1])
+    add_strip_added_mass(model, [(1, 0.25)])
+    assert model.body_mass[1] * (1 - model.body_gravcomp[1]) == pytest.approx(net_before, rel=1e-12)
+    model.opt.gravity[:] = 0
+    assert initial_acceleration(model, 1.0) == pytest.approx(1.0 / 1.25, rel=1e-3)
+
+
+def test_strip_added_mass_of_the_spatial_arm_is_the_displaced_hull():
+    spec = reference(SPATIAL)
+    sim = ArmSim(spec)
+    added = sum(m for _, m in arm_strip_added_mass(spec, sim.model))
+    seg = spec.segments[0]
+    hull = sum(math.pi * (s.body.diameter / 2) ** 2 * (s.length + s.dead_length) for s in spec.segments)
+    assert added == pytest.approx(spec.medium.density * hull, rel=1e-9)
+    assert seg.body.diameter == pytest.approx(0.034)
+
+
+def rigid_in(spec, rigid=RigidArmSpec(), strokes=STROKES):
+    return RigidArmSim(rigid, spec, strokes)
+
+
+@pytest.mark.parametrize("current", ["across", "along"])
+def test_held_cylinder_in_a_current_feels_the_ellipsoid_drag_closed_form(current):
+    # MuJoCo's drag on one ellipsoid of semi-axes (r, r, L/2) in a flow across its axis:
+    # rho [C_blunt A_proj + C_slender (A_max - A_proj)] U^2 with A_proj = A_max = pi r L/2, plus
+    # Stokes' 6 pi r_D beta U. On D x L that is 1/2 rho Cd D L U^2 with Cd = pi/4 (C_blunt 0.5).
+    rigid = RigidArmSpec()
+    r, length = rigid.diameter / 2, rigid.length
+    direction = current_direction(STROKES, TowingTask(current=current))
+    forces = {}
+    for u in (0.1, 0.3):
+        spec = with_current(reference(SPATIAL), u * direction)
+        sim = rigid_in(spec, rigid)
+        still = sim.model.opt.wind.copy()
+        sim.model.opt.wind[:] = 0
+        sim.hold(0.0, 0.5)
+        zero = sim.base_wrench().force
+        sim.model.opt.wind[:] = still
+        for _ in range(500):
+            sim.step()
+        drag = sim.base_wrench().force - zero
+        forces[u] = drag @ direction
+        r_d = (2 * r + length / 2) / 3
+        closed = (spec.medium.density * 0.5 * math.pi * r * length / 2 * u**2
+                  + 6 * math.pi * r_d * spec.medium.viscosity * u)
+        assert forces[u] == pytest.approx(closed, rel=2e-3)
+        assert np.linalg.norm(drag - forces[u] * direction) < 1e-3 * forces[u]  # no lift in this symmetric case
+    assert forces[0.3] / forces[0.1] == pytest.approx(9.0, rel=0.02)
+
+
+def test_rigid_arm_base_wrench_is_rigid_body_dynamics():
+    # No medium: the mount carries m g - m a_com, and r_com x m g - I_pivot theta'' about the hinge.
+    spec = vacuum(reference(SPATIAL))
+    rigid = RigidArmSpec()
+    sim = rigid_in(spec, rigid)
+    m, r, length = rigid.mass, rigid.diameter / 2, rigid.length
+    inertia = m * (r**2 / 4 + length**2 / 3)
+    amplitude, frequency = 0.2, 0.5
+    h = sim.model.opt.timestep
+    times = h * np.arange(1, int(round(1 / frequency / h)) + 1)
+    angles, rates = rigid_path(amplitude, frequency, length, times)
+    accels = np.gradient(rates, times)
+    sim.hold(float(rigid_path(amplitude, frequency, length, np.zeros(1))[0][0]), 1.0)
+    gravity = np.array([0, 0, -GRAVITY])
+    axis = np.array([0.0, -1.0, 0.0])  # hanging down, tip towards +x for positive angles
+    errors_f, errors_t, peak_f, peak_t = [], [], 0.0, 0.0
+    for k in range(len(times)):
+        sim.command(float(angles[k]), float(rates[k]))
+        sim.step()
+        if k < 25:  # the servo takes up the start of the path (its acceleration steps from zero)
+            continue
+        th, w, a = angles[k], rates[k], accels[k]
+        com = length / 2 * np.array([math.sin(th), 0.0, -math.cos(th)])
+        acc = length / 2 * np.array([a * math.cos(th) - w**2 * math.sin(th), 0.0,
+                                     a * math.sin(th) + w**2 * math.cos(th)])
+        force = m * gravity - m * acc
+        torque = np.cross(com, m * gravity) - inertia * a * axis
+        wrench = sim.base_wrench()
+        errors_f.append(np.linalg.norm(wrench.force - force))
+        errors_t.append(np.linalg.norm(wrench.torque - torque))
+        peak_f = max(peak_f, np.linalg.norm(m * acc))
+        peak_t = max(peak_t, abs(inertia * a))
+    assert max(errors_f) < 0.01 * peak_f
+    assert max(errors_t) < 0.01 * peak_t
+
+
+def test_rigid_arm_held_tilted_reads_its_weight_less_buoyancy_times_lever():
+    spec = reference(SPATIAL)
+    rigid = RigidArmSpec()
+    sim = rigid_in(spec, rigid)
+    net = (rigid.mass - spec.medium.density * math.pi * (rigid.diameter / 2) ** 2 * rigid.length) * GRAVITY
+    sim.hold(0.3, 1.0)
+    wrench = sim.base_wrench()
+    assert wrench.force == pytest.approx([0, 0, -net], abs=1e-6 * net)
+    # r x F with the centre of buoyancy and mass at L/2 along the tilted link, F = (0, 0, -net).
+    assert wrench.torque[1] == pytest.approx(net * rigid.length / 2 * math.sin(sim.angle), rel=1e-4)
+    assert sim.tip_position()[0] > 0.05  # a positive angle moves the tip along +x, the stroke direction
+    expected = static_wrench(sim.model, sim.data, sim.mount)
+    assert wrench.torque == pytest.approx(expected.torque, abs=1e-6)
+
+
+# --- the soft arm's reading --------------------------------------------------------------------
+
+
+def test_soft_arm_at_rest_reads_weight_less_buoyancy():
+    spec = reference(SPATIAL)
+    sim = ArmSim(spec)
+    sim.reset()
+    sim.settle(speed=1e-7, max_time=60)
+    wrench = sim.base_wrench()
+    net = (total_mass(spec) - spec.medium.density * total_volume(spec)) * GRAVITY
+    assert wrench.force == pytest.approx([0, 0, -net], abs=1e-4 * net)
+    static = static_wrench(sim.model, sim.data, np.array(spec.base.position))
+    assert wrench.force == pytest.approx(static.force, abs=1e-4 * net)
+    assert wrench.torque == pytest.approx(static.torque, abs=1e-7)
+
+
+def test_moving_soft_arm_base_wrench_is_its_momentum_change():
+    # In vacuum the mount carries M g - dP/dt and r_com x M g - dL/dt (momentum about the mount),
+    # whatever the arm does inside: the reading of the moving arm, checked by finite differences.
+    spec = vacuum(reference(SPATIAL))
+    sim = ArmSim(spec)
+    m, d = sim.model, sim.data
+    base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+    mass, gravity, mount = m.body_subtreemass[base], np.array(m.opt.gravity), np.array(spec.base.position)
+    plane = stroke_plane(spec, STROKES)
+    sim.reset(settle=True)
+    h = m.opt.timestep
+    momentum, angular, force, torque, com = [], [], [], [], []
+    for k in range(1500):
+        sim.set_pressures(plane.pressures(45e3 * (1 - math.cos(2 * math.pi * k * h))))
+        mujoco.mj_forward(m, d)
+        mujoco.mj_subtreeVel(m, d)
+        c, v = d.subtree_com[base].copy(), d.subtree_linvel[base].copy()
+        wrench = sim.base_wrench()
+        momentum.append(mass * v)
+        angular.append(d.subtree_angmom[base] + mass * np.cross(c - mount, v))
+        force.append(wrench.force)
+        torque.append(wrench.torque)
+        com.append(c)
+        sim.step()
+    force, torque, com = np.array(force), np.array(torque), np.array(com)
+    expected_force = mass * gravity - np.gradient(np.array(momentum), h, axis=0)
+    expected_torque = np.cross(com - mount, mass * gravity) - np.gradient(np.array(angular), h, axis=0)
+    inner = slice(5, -5)
+    peak_force = np.abs(force - mass * gravity)[inner].max()
+    assert peak_force > 0.1  # a real motion
+    assert np.abs(force - expected_force)[inner].max() < 0.03 * peak_force
+    assert np.abs(torque - expected_torque)[inner].max() < 0.03 * np.abs(torque)[inner].max()
+
+
+# --- the stroke ------------------------------------------------------------------------------
+
+
+def bending_direction(seg, weights):
+    angles = np.array(seg.actuator_angles())
+    sign = -1.0 if seg.actuator.kind == "extending" else 1.0
+    return sign * weights @ np.stack([np.cos(angles), np.sin(angles)], axis=1)
+
+
+@pytest.mark.parametrize("degrees", [0, 30, 90, 145, 200, 330])
+def test_bending_weights_bend_the_spatial_segment_exactly_towards_the_angle(degrees):
+    seg = reference(SPATIAL).segments[0]
+    w = bending_weights(seg, math.radians(degrees))
+    assert w.max() == pytest.approx(1.0) and w.min() >= 0
+    moment = bending_direction(seg, w)
+    assert math.degrees(math.atan2(moment[1], moment[0])) % 360 == pytest.approx(degrees % 360, abs=1e-9)
+
+
+def test_bending_weights_of_the_stroke_along_x():
+    # Chamber 1 (210 deg) bends towards 30 deg; chamber 0 (90 deg) at half its pressure cancels the y part.
+    assert bending_weights(reference(SPATIAL).segments[0], 0.0) == pytest.approx([0.5, 1.0, 0.0])
+    planar = reference("80").segments[0]  # contracting: the actuator at +x bends towards +x
+    assert bending_weights(planar, 0.0) == pytest.approx([1.0, 0.0])
+    with pytest.raises(SpecError, match="strokes.direction"):
+        bending_weights(planar, math.pi / 2)
+
+
+def test_calibrated_pressure_holds_the_tip_at_the_asked_offset(calibration):
+    spec = reference(SPATIAL)
+    assert calibration.reach > 0.1  # 200 mm end to end is within reach at 90 kPa
+    plane = stroke_plane(spec, STROKES)
+    for offset in (0.06, -0.045):
+        sim = ArmSim(spec)
+        sim.reset(settle=True)
+        rest = sim.tip_pose()[0]
+        sim.set_pressures(plane.pressures(calibration.pressure_for(offset)))
+        sim.run(10.0)
+        samples = []
+        for _ in range(40):
+            sim.run(0.05)
+            samples.append(sim.tip_pose()[0] - rest)
+        moved = np.mean(samples, axis=0)
+        assert moved @ plane.direction == pytest.approx(offset, rel=0.03)
+        assert abs(moved[1]) < 0.002  # stays in the stroke plane
+
+
+def test_a_stroke_cell_is_within_004s_limits_and_reproducible(calibration):
+    spec = reference(SPATIAL)
+    task = load_task().replace(strokes=dataclasses.replace(load_task().strokes, amplitudes=(0.1,),
+                                                           frequencies=(0.5,), trials=2, cycles=2))
+    (cell,) = run_strokes(task, spec, calibration)
+    forces = [t.force for t in cell.trials]
+    assert all(f < 1.0 for f in forces) and all(t.torque < 0.08 for t in cell.trials)
+    assert forces[0] != forces[1]  # two seeded variations of the arm
+    assert abs(forces[0] - forces[1]) < 0.1 * forces[0]
+    for trial in cell.trials:
+        assert 0.7 * cell.amplitude < trial.amplitude < 1.4 * cell.amplitude
+        assert trial.force > 0.01  # the moving arm loads its mount
+        assert trial.raw_force > trial.force * 0.5
+    again = run_strokes(task.replace(strokes=dataclasses.replace(task.strokes, trials=1)), spec, calibration)
+    assert again[0].trials[0] == cell.trials[0]  # same seed, same bits (wall time aside)
+    assert cell.paper == (None, None) and paper_figures(0.2, 0.5) == (0.913, 0.084)
+
+
+def test_trial_seeds_come_from_the_cell_not_its_place_in_the_grid():
+    task = HydroTask()
+    a = trial_seed(task, 0, (0.1, 0.5), 2)
+    assert np.array_equal(np.random.default_rng(a).random(3), np.random.default_rng(trial_seed(task, 0, (0.1, 0.5), 2)).random(3))
+    others = [trial_seed(task, 0, (0.1, 0.4), 2), trial_seed(task, 0, (0.1, 0.5), 3), trial_seed(task, 1, (0.1, 0.5), 2),
+              trial_seed(task.replace(seed=7), 0, (0.1, 0.5), 2)]
+    draws = {tuple(np.random.default_rng(s).random(3)) for s in [a, *others]}
+    assert len(draws) == 5
+
+
+def test_towing_drag_points_downstream(calibration):
+    spec = reference(SPATIAL)
+    task = load_task().replace(towing=TowingTask(speeds=(0.2,), trials=1),
+                               strokes=dataclasses.replace(load_task().strokes, cycles=1))
+    (cell,) = run_towing(task, spec, calibration)
+    mean = np.array(cell.trials[0].mean_force)
+    drag = cell.drag()[0]
+    assert drag > 0.1
+    # The stroke is symmetric across the current: no mean force along the stroke. (There is a
+    # mean vertical force: the plate discs inside the body act as wings once the arm trails;
+    # see docs/hydrodynamics.md.)
+    assert abs(mean[0]) < 0.05 * drag
+
+
+def test_strip_added_mass_lowers_the_arms_first_bending_mode():
+    # Heavier in its inertia, not in its weight: the statics stay, the swing slows by about
+    # sqrt((m + m_A) / m) (the whole arm is cylinder: m_A / m = 0.9).
+    spec = reference(SPATIAL)
+    plane = stroke_plane(spec, STROKES)
+
+    def half_period(hook=None):
+        sim = ArmSim(spec)
+        if hook is not None:
+            hook(sim.model)
+            sim.reset()
+        sim.reset(settle=True)
+        rest = sim.tip_pose()[0]
+        sim.set_pressures(plane.pressures(30e3))
+        sim.run(10.0)
+        samples = []
+        for _ in range(60):  # average out what is left of the ringing
+            sim.run(0.05)
+            samples.append((sim.tip_pose()[0] - rest) @ plane.direction)
+        still = np.mean(samples)
+        sim.set_pressures(plane.pressures(0.0))
+        offsets = []
+        for _ in range(1500):
+            sim.step()
+            offsets.append((sim.tip_pose()[0] - rest) @ plane.direction)
+        crossings = np.flatnonzero(np.diff(np.sign(offsets)))
+        return still, 2 * np.mean(np.diff(crossings[:5])) * sim.model.opt.timestep
+
+    still, period = half_period()
+    still_am, period_am = half_period(lambda m: add_strip_added_mass(m, arm_strip_added_mass(spec, m)))
+    assert still_am == pytest.approx(still, rel=0.02)
+    ratio = math.sqrt(1 + sum(a for _, a in arm_strip_added_mass(spec, ArmSim(spec).model)) / total_mass(spec))
+    assert period_am / period == pytest.approx(ratio, rel=0.1)
+
+
+# --- the task file and the command line ------------------------------------------------------
+
+
+def test_task_file_loads_with_units():
+    task = load_task(ROOT / "tasks" / "hydro.toml")
+    assert task.strokes.amplitudes == pytest.approx((0.05, 0.10, 0.15, 0.20))
+    assert task.strokes.frequencies == pytest.approx((0.3, 0.4, 0.5))
+    assert task.strokes.trials == 5 and isinstance(task.strokes.trials, int)
+    assert task.towing.speeds == pytest.approx((0.0, 0.1, 0.2, 0.3))
+    assert task.towing.amplitude == pytest.approx(0.12)
+    assert task.rigid.mass == pytest.approx(1.17)
+    assert task.variation.mass == 0.0
+
+
+@pytest.mark.parametrize("data, message", [
+    ({"strokes": {"amplitudes": ["-5 mm"]}}, r"strokes.amplitudes\[0\]: must be > 0"),
+    ({"strokes": {"trials": 2.5}}, "strokes.trials: must be a whole number"),
+    ({"strokes": {"profile": "square"}}, "strokes.profile: must be one of cosine, step"),
+    ({"strokes": {"amplitudes": ["5 psi"]}}, r"strokes.amplitudes\[0\]: unit 'psi' is not a length unit"),
+    ({"strokes": {"amplitude": ["5 mm"]}}, "strokes.amplitude: unknown field .did you mean 'amplitudes'"),
+    ({"towng": {}}, "towng: unknown field .did you mean 'towing'"),
+    ({"seed": "one"}, "seed: expected a whole number"),
+    ({"added_mass": "full"}, "added_mass: must be one of omitted, strip"),
+])
+def test_bad_task_fields_name_themselves(data, message):
+    with pytest.raises(SpecError, match=message):
+        task_from_dict(data)
+
+
+def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(["experiment", "hydro", "--amplitudes", "200mm", "--frequencies", "0.5", "--trials", "1",
+                 "--cycles", "1", "--speeds", "0.1", "--log", str(out), "--json", str(tmp_path / "h.json"),
+                 "--log-every", "100"])
+    assert code == 0
+    captured = capsys.readouterr()
+    text = captured.out
+    assert "0.913" in text and "0.084" in text  # 004's figures beside the simulated cell
+    assert "no wake picture" in text
+    data = json.loads((tmp_path / "h.json").read_text())
+    assert data == json.loads((out / "results.json").read_text())
+    (stroke,) = data["strokes"]
+    assert set(stroke) == {"amplitude_m", "frequency_hz", "force_n_mean", "force_n_std", "torque_nm_mean",
+                           "torque_nm_std", "paper_force_n", "paper_torque_nm"}
+    assert stroke["paper_force_n"] == 0.913 and stroke["paper_torque_nm"] == 0.084
+    assert 0 < stroke["force_n_mean"] < 1 and stroke["force_n_std"] == 0.0
+    (tow,) = data["towing"]
+    assert tow["speed_m_s"] == 0.1 and tow["drag_n_mean"] > 0
+    assert len(data["rigid"]) == 1 and data["rigid"][0]["force_n"] > stroke["force_n_mean"]
+    if importlib.util.find_spec("matplotlib") is not None:
+        assert (out / "strokes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    else:
+        assert "plot skipped" in captured.err
+    logs = sorted(out.glob("*.mcap"))
+    assert [p.name for p in logs] == ["stroke-f500mHz-A200mm-t0.mcap", "towing-100mmps-t0.mcap"]
+    reader = LogReader(logs[0])
+    run = reader.metadata()["mjsoft.run"]
+    assert json.loads(run["config"])["amplitude_m"] == 0.2
+    wrenches = list(reader.messages(["/base/wrench"]))
+    assert len(wrenches) > 10
+
+
+def test_cli_hydro_needs_matplotlib_only_for_the_plot(tmp_path, capsys):
+    code = main(["experiment", "hydro", "--amplitudes", "50mm", "--frequencies", "0.5", "--trials", "1",
+                 "--cycles", "1", "--no-towing", "--no-rigid", "--no-log", "--json", str(tmp_path / "h.json")])
+    assert code == 0
+    assert not (tmp_path / "strokes.png").exists()
+    assert json.loads((tmp_path / "h.json").read_text())["towing"] == []
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--amplitudes=-5mm"], r"strokes.amplitudes\[0\]: must be > 0"),
+    (["--amplitudes", "5psi"], "--amplitudes: unit 'psi' is not a length unit"),
+    (["--trials", "0"], "--trials: must be >= 1"),
+    (["--task", "missing.toml"], "missing.toml: no such task file"),
+    (["--arm", "no-such-arm"], "no-such-arm: neither a spec file nor a reference arm"),
+])
+def test_cli_hydro_bad_input_is_one_line_and_exit_2(args, message, capsys):
+    assert main(["experiment", "hydro", "--no-log", *args]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert err.startswith("mjsoft experiment: error:")
+    import re
+
+    assert re.search(message, err)
