@@ -102,6 +102,10 @@ def plate_geoms(spec, model) -> list[int]:
                                                                              for h in half)]
 
 
+def net_weight(spec) -> float:
+    return (total_mass(spec) - spec.medium.density * total_volume(spec)) * 9.80665
+
+
 def sensitivity(task, spec, calibration) -> None:
     cells = sorted(PAPER_STROKES, key=lambda k: (k[1], k[0]))
     st = task.strokes
@@ -120,7 +124,7 @@ def sensitivity(task, spec, calibration) -> None:
         ("added mass strip", spec, st, strip, 1.0),
         ("step + added mass", spec, dataclasses.replace(st, profile="step"), strip, 1.0),
         ("plate discs without fluid", spec, st, no_plates, 1.0),
-        ("body damping x3 (30 ms)", damped, st, None, 1.0),
+        (f"body damping x3 ({3 * spec.segments[0].body.damping_time * 1e3:.0f} ms)", damped, st, None, 1.0),
         ("f = one move per 1/f", spec, st, None, 0.5),
     ]
     say("\nwhat moves the cells 004 gives figures for (nominal arm, one trial each; calibration of the task "
@@ -144,7 +148,7 @@ def sensitivity(task, spec, calibration) -> None:
     for name, values in rows:
         if name in ("baseline (task as is)", "step + added mass"):
             say(f"  {name + ', raw':28s}" + "".join(f"  {t.raw_force:6.3f} {t.raw_torque:6.4f}    " for t in values)
-                + "  (not zeroed: the net weight, 0.13 N, included)")
+                + f"  (not zeroed: the net weight in water, {net_weight(spec):+.2f} N, included)")
     say("  ratio sim/004 per variant (force, torque):")
     for name, values in rows:
         parts = []
@@ -164,7 +168,9 @@ def semi_axes(model, g) -> np.ndarray:
         return np.array([size[0], size[0], size[1]])
     if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
         return np.array(size[:3])
-    raise ValueError(f"geom {g}: only cylinders and boxes are handled here")
+    if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_SPHERE:
+        return np.array([size[0]] * 3)
+    raise ValueError(f"geom {g}: only cylinders, boxes and spheres are handled here")
 
 
 def ellipsoid_drag_coefficient(model, data, geoms, flow: np.ndarray) -> float:

@@ -410,7 +410,8 @@ def add_strip_added_mass(model: mujoco.MjModel, bodies: list[tuple[int, float]])
 
 def arm_strip_added_mass(spec: ArmSpec, model: mujoco.MjModel) -> list[tuple[int, float]]:
     """Strip theory per body: rho * pi * r^2 per length of its cylindrical body and dead sections
-    (or of its tubes on arms without a body), the 2D added mass of a cylinder moving sideways."""
+    (or of its tubes on arms without a body), the 2D added mass of a cylinder moving sideways;
+    and rho V / 2 for a spherical tip payload (a sphere's added mass in potential flow)."""
     rho = spec.medium.density
     out = []
     for lay in arm_layout(spec):
@@ -418,7 +419,9 @@ def arm_strip_added_mass(spec: ArmSpec, model: mujoco.MjModel) -> list[tuple[int
         hull = [c for c in lay.components if c.kind in ("body", "dead") and c.shape == "cylinder"]
         if not hull:
             hull = [c for c in lay.components if c.kind == "tube"]
-        out.append((body, sum(rho * math.pi * c.size[0] ** 2 * c.size[1] for c in hull)))
+        added = sum(rho * math.pi * c.size[0] ** 2 * c.size[1] for c in hull)
+        added += sum(rho * c.volume / 2 for c in lay.components if c.kind == "tip")
+        out.append((body, added))
     return out
 
 
@@ -976,10 +979,10 @@ def rigid_table(strokes: list[StrokeCell], rigid: list[RigidCell], rigid_mass: f
                          f"   {r.dynamic_torque:7.3f}      -      -")
             continue
         sf, st, sdf, sdt = (s.stat(n)[0] for n in ("force", "torque", "dynamic_force", "dynamic_torque"))
-        lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {r.force:9.3f}  {sf:8.3f}  {r.force / sf:5.0f}"
-                     f"   {r.torque:11.3f}  {st:10.4f}  {r.torque / st:5.0f}  |           {r.dynamic_force:6.3f}"
-                     f"  {sdf:6.3f}  {r.dynamic_force / sdf:5.0f}   {r.dynamic_torque:7.3f}  {sdt:6.4f}"
-                     f"  {r.dynamic_torque / sdt:5.0f}")
+        lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {r.force:9.3f}  {sf:8.3f}  {r.force / sf:5.1f}"
+                     f"   {r.torque:11.3f}  {st:10.4f}  {r.torque / st:5.1f}  |           {r.dynamic_force:6.3f}"
+                     f"  {sdf:6.3f}  {r.dynamic_force / sdf:5.1f}   {r.dynamic_torque:7.3f}  {sdt:6.4f}"
+                     f"  {r.dynamic_torque / sdt:5.1f}")
     return "\n".join(lines)
 
 
