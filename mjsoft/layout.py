@@ -59,6 +59,20 @@ class BodyLayout:
     def volume(self) -> float:
         return sum(c.volume for c in self.components)
 
+    def added_mass(self, rho: float) -> float:
+        """Mass of medium this body drags along when it moves sideways (strip theory).
+
+        rho pi r^2 per length for the cylinders that form its hull (the elastomer body and dead
+        sections where there is a body, else the actuator tubes: the potential-flow added mass of
+        a circular cylinder in cross flow) and rho V / 2 for a spherical tip payload. Thin plates
+        moving edge-on add next to nothing and are left out.
+        """
+        hull = [c for c in self.components if c.kind in ("body", "dead") and c.shape == "cylinder"]
+        if not any(c.kind == "body" for c in self.components):
+            hull = [c for c in self.components if c.kind == "tube"] + [c for c in hull if c.kind == "dead"]
+        added = sum(rho * math.pi * c.size[0] ** 2 * c.size[1] for c in hull)
+        return added + sum(rho * c.volume / 2 for c in self.components if c.kind == "tip")
+
     def com(self) -> np.ndarray:
         return sum(c.mass * c.com for c in self.components) / self.mass
 

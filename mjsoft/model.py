@@ -24,7 +24,7 @@ import numpy as np
 
 from mjsoft.actuator import gain_parameters
 from mjsoft.layout import BodyLayout, actuator_xy, arm_layout, body_name
-from mjsoft.spec import ArmSpec
+from mjsoft.spec import ArmSpec, SegmentSpec
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -226,15 +226,21 @@ def _set_inertial(body, lay: BodyLayout, spec: ArmSpec) -> None:
         raise ValueError(f"body {lay.name}: has no mass; give its plate or actuator a density")
     com = lay.com()
     inertia = lay.inertia_about_com()
+    rho = spec.medium.density
+    # Added mass: MuJoCo's ellipsoid fluid model applies only the velocity terms of the added-mass
+    # force, never -m_A dv/dt, so a body accelerates through water as if through air. The body
+    # carries the strip-theory added mass instead, at its COM (translation only: MuJoCo's body
+    # mass is a scalar, so the axial added mass of these slender pieces is overstated).
+    added = lay.added_mass(rho) if spec.medium.added_mass else 0.0
     body.explicitinertial = True
-    body.mass = mass
+    body.mass = mass + added
     body.ipos = list(com - [0, 0, lay.origin_z])
     body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-    # Buoyancy: the medium pushes up with rho * V * g. gravcomp = rho V / m cancels that share of
-    # gravity at the body COM (buoyancy acts at the centre of volume, which coincides with the COM
-    # here to within the plates' offset from the tubes; the difference is neglected).
+    # Buoyancy: the medium pushes up with rho V g; gravcomp cancels that share of gravity, and all
+    # of the added mass's, so the body weighs (m - rho V) g. It acts at the COM rather than the
+    # centre of volume; they differ by the plates' offset from the tubes, which is neglected.
     if spec.gravity:
-        body.gravcomp = spec.medium.density * lay.volume / mass
+        body.gravcomp = (rho * lay.volume + added) / (mass + added)
 
 
 def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
@@ -258,7 +264,10 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
             radius, length = comp.size
             geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, length / 2, 0], pos=pos,
                                  rgba=rgba, **common)
-        geom.fluid_ellipsoid = 1.0  # fluidshape="ellipsoid" with the default coefficients
+        # fluidshape="ellipsoid" with the default coefficients; plates inside an elastomer body
+        # are slices of it and meet no water of their own (as thin discs they would add Kutta lift).
+        if not (comp.kind == "plate" and _segment_of(spec, lay, comp).body is not None):
+            geom.fluid_ellipsoid = 1.0
 
     if lay.segment >= 0:
         # The actuator also passes through the hinge plane at its offset: the tendon then keeps its
@@ -275,6 +284,12 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
         for k, (x, y) in enumerate(actuator_xy(seg)):
             body.add_site(name=site_name(st.segment, st.plate, k), pos=[x, y, rel(st.z)], size=[0.002, 0, 0],
                           rgba=ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)])
+
+
+def _segment_of(spec: ArmSpec, lay: BodyLayout, comp) -> SegmentSpec:
+    """The segment a plate component belongs to (a junction body holds plates of two segments)."""
+    station = min(lay.stations, key=lambda st: abs(st.z - comp.com[2]))
+    return spec.segments[station.segment]
 
 
 def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:

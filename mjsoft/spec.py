@@ -176,6 +176,8 @@ class MediumSpec:
     density: float = quantity("density", ">=0", 1000.0)
     viscosity: float = quantity("viscosity", ">=0", 0.0009)
     current: tuple[float, float, float] = quantity("velocity", "", (0.0, 0.0, 0.0), doc="uniform flow, world frame")
+    added_mass: bool = field(default=True, metadata={"doc": "carry the strip-theory added mass MuJoCo's fluid "
+                                                            "model leaves out"})
 
 
 MEDIA = {

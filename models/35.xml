@@ -9,8 +9,8 @@
     <geom name="mount" size="0.06 0.03 0.01" pos="0 0 1.012" type="box" contype="0" conaffinity="0" rgba="0.3 0.3 0.35 1"/>
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -0.828 0.88"/>
     <light name="key" pos="0.6 -0.8 1.8" dir="-0.425628 0.59588 -0.681005"/>
-    <body name="s0_p0" pos="0 0 1" quat="0 1 0 0" gravcomp="0.557763">
-      <inertial pos="0 0 0.00337303" quat="0.5 0.5 0.5 0.5" mass="0.00782398" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
+    <body name="s0_p0" pos="0 0 1" quat="0 1 0 0" gravcomp="0.68191">
+      <inertial pos="0 0 0.00337303" quat="0.5 0.5 0.5 0.5" mass="0.0108776" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
       <joint name="base" type="free" armature="1000"/>
       <geom size="0.0235 0.006 0.0015" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
       <geom size="0.0045 0.012" pos="0.0175 0 0.012" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
@@ -18,8 +18,8 @@
       <site name="s0_p0" size="0.003" rgba="1 1 1 1"/>
       <site name="s0_p0_a0" size="0.002" pos="0.0175 0 0" rgba="0.85 0.25 0.2 1"/>
       <site name="s0_p0_a1" size="0.002" pos="-0.0175 0 0" rgba="0.2 0.4 0.85 1"/>
-      <body name="s0_p1" pos="0 0 0.024" gravcomp="1.2315">
-        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+      <body name="s0_p1" pos="0 0 0.024" gravcomp="1.11495">
+        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
         <joint name="s0_j1_axial" type="slide" damping="59.1667"/>
         <joint name="s0_j1_bend" damping="0.0181198" axis="0 1 0"/>
         <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -30,8 +30,8 @@
         <site name="s0_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
         <site name="s0_p1_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-        <body name="s0_p2" pos="0 0 0.048" gravcomp="1.2315">
-          <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+        <body name="s0_p2" pos="0 0 0.048" gravcomp="1.11495">
+          <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
           <joint name="s0_j2_axial" type="slide" damping="59.1667"/>
           <joint name="s0_j2_bend" damping="0.0181198" axis="0 1 0"/>
           <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -42,8 +42,8 @@
           <site name="s0_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
           <site name="s0_p2_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-          <body name="s0_p3" pos="0 0 0.048" gravcomp="1.2315">
-            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+          <body name="s0_p3" pos="0 0 0.048" gravcomp="1.11495">
+            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
             <joint name="s0_j3_axial" type="slide" damping="59.1667"/>
             <joint name="s0_j3_bend" damping="0.0181198" axis="0 1 0"/>
             <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -54,8 +54,8 @@
             <site name="s0_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
             <site name="s0_p3_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-            <body name="s0_p4" pos="0 0 0.048" gravcomp="1.2315">
-              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+            <body name="s0_p4" pos="0 0 0.048" gravcomp="1.11495">
+              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
               <joint name="s0_j4_axial" type="slide" damping="59.1667"/>
               <joint name="s0_j4_bend" damping="0.0181198" axis="0 1 0"/>
               <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -66,8 +66,8 @@
               <site name="s0_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
               <site name="s0_p4_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-              <body name="s0_p5" pos="0 0 0.048" gravcomp="0.557763">
-                <inertial pos="0 0 0.020627" quat="0.5 0.5 0.5 0.5" mass="0.00782398" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
+              <body name="s0_p5" pos="0 0 0.048" gravcomp="0.68191">
+                <inertial pos="0 0 0.020627" quat="0.5 0.5 0.5 0.5" mass="0.0108776" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
                 <joint name="s0_j5_axial" type="slide" damping="59.1667"/>
                 <joint name="s0_j5_bend" damping="0.0181198" axis="0 1 0"/>
                 <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>

@@ -9,8 +9,8 @@
     <geom name="mount" size="0.06 0.03 0.01" pos="0 0 1.012" type="box" contype="0" conaffinity="0" rgba="0.3 0.3 0.35 1"/>
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -1.9192 0.632"/>
     <light name="key" pos="0.6 -0.8 1.8" dir="-0.425628 0.59588 -0.681005"/>
-    <body name="s0_p0" pos="0 0 1" quat="0 1 0 0" gravcomp="0.608569">
-      <inertial pos="0 0 0.00268394" quat="0.5 0.5 0.5 0.5" mass="0.00983278" diaginertia="1.28529e-05 1.25595e-05 4.14908e-07"/>
+    <body name="s0_p0" pos="0 0 1" quat="0 1 0 0" gravcomp="0.701324">
+      <inertial pos="0 0 0.00268394" quat="0.5 0.5 0.5 0.5" mass="0.0128864" diaginertia="1.28529e-05 1.25595e-05 4.14908e-07"/>
       <joint name="base" type="free" armature="1000"/>
       <geom size="0.046 0.006 0.0015" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
       <geom size="0.0045 0.012" pos="0.04 0 0.012" type="cylinder" contype="2" rgba="0.85 0.25 0.2 1" fluidshape="ellipsoid" mass="0"/>
@@ -18,8 +18,8 @@
       <site name="s0_p0" size="0.003" rgba="1 1 1 1"/>
       <site name="s0_p0_a0" size="0.002" pos="0.04 0 0" rgba="0.85 0.25 0.2 1"/>
       <site name="s0_p0_a1" size="0.002" pos="-0.04 0 0" rgba="0.2 0.4 0.85 1"/>
-      <body name="s0_p1" pos="0 0 0.024" gravcomp="1.12519">
-        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00803199" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
+      <body name="s0_p1" pos="0 0 0.024" gravcomp="1.07112">
+        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0141392" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
         <joint name="s0_j1_axial" type="slide" damping="59.1667"/>
         <joint name="s0_j1_bend" damping="0.0946667" axis="0 1 0"/>
         <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -30,8 +30,8 @@
         <site name="s0_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
         <site name="s0_p1_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
-        <body name="s0_p2" pos="0 0 0.048" gravcomp="1.12519">
-          <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00803199" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
+        <body name="s0_p2" pos="0 0 0.048" gravcomp="1.07112">
+          <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0141392" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
           <joint name="s0_j2_axial" type="slide" damping="59.1667"/>
           <joint name="s0_j2_bend" damping="0.0946667" axis="0 1 0"/>
           <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -42,8 +42,8 @@
           <site name="s0_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
           <site name="s0_p2_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
-          <body name="s0_p3" pos="0 0 0.048" gravcomp="1.12519">
-            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00803199" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
+          <body name="s0_p3" pos="0 0 0.048" gravcomp="1.07112">
+            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0141392" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
             <joint name="s0_j3_axial" type="slide" damping="59.1667"/>
             <joint name="s0_j3_bend" damping="0.0946667" axis="0 1 0"/>
             <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -54,8 +54,8 @@
             <site name="s0_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
             <site name="s0_p3_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
-            <body name="s0_p4" pos="0 0 0.048" gravcomp="1.12519">
-              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00803199" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
+            <body name="s0_p4" pos="0 0 0.048" gravcomp="1.07112">
+              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0141392" diaginertia="1.04819e-05 9.71261e-06 9.25149e-07"/>
               <joint name="s0_j4_axial" type="slide" damping="59.1667"/>
               <joint name="s0_j4_bend" damping="0.0946667" axis="0 1 0"/>
               <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -66,8 +66,8 @@
               <site name="s0_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
               <site name="s0_p4_a0" size="0.002" pos="0.04 0 0.024" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.04 0 0.024" rgba="0.2 0.4 0.85 1"/>
-              <body name="s0_p5" pos="0 0 0.048" gravcomp="0.673537">
-                <inertial pos="0 0 0.027817" quat="0.5 0.5 0.5 0.5" mass="0.029278" diaginertia="2.64718e-05 2.50869e-05 1.85872e-06"/>
+              <body name="s0_p5" pos="0 0 0.048" gravcomp="0.729882">
+                <inertial pos="0 0 0.027817" quat="0.5 0.5 0.5 0.5" mass="0.0353853" diaginertia="2.64718e-05 2.50869e-05 1.85872e-06"/>
                 <joint name="s0_j5_axial" type="slide" damping="59.1667"/>
                 <joint name="s0_j5_bend" damping="0.0946667" axis="0 1 0"/>
                 <geom size="0.046 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -85,8 +85,8 @@
                 <site name="s1_p0" size="0.003" pos="0 0 0.032" rgba="1 1 1 1"/>
                 <site name="s1_p0_a0" size="0.002" pos="0.025 0 0.032" rgba="0.85 0.25 0.2 1"/>
                 <site name="s1_p0_a1" size="0.002" pos="-0.025 0 0.032" rgba="0.2 0.4 0.85 1"/>
-                <body name="s1_p1" pos="0 0 0.056" gravcomp="1.18897">
-                  <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00669279" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
+                <body name="s1_p1" pos="0 0 0.056" gravcomp="1.09881">
+                  <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0128" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
                   <joint name="s1_j1_axial" type="slide" damping="59.1667"/>
                   <joint name="s1_j1_bend" damping="0.0369792" axis="0 1 0"/>
                   <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -97,8 +97,8 @@
                   <site name="s1_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                   <site name="s1_p1_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                   <site name="s1_p1_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                  <body name="s1_p2" pos="0 0 0.048" gravcomp="1.18897">
-                    <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00669279" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
+                  <body name="s1_p2" pos="0 0 0.048" gravcomp="1.09881">
+                    <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0128" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
                     <joint name="s1_j2_axial" type="slide" damping="59.1667"/>
                     <joint name="s1_j2_bend" damping="0.0369792" axis="0 1 0"/>
                     <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -109,8 +109,8 @@
                     <site name="s1_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                     <site name="s1_p2_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                     <site name="s1_p2_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                    <body name="s1_p3" pos="0 0 0.048" gravcomp="1.18897">
-                      <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00669279" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
+                    <body name="s1_p3" pos="0 0 0.048" gravcomp="1.09881">
+                      <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0128" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
                       <joint name="s1_j3_axial" type="slide" damping="59.1667"/>
                       <joint name="s1_j3_bend" damping="0.0369792" axis="0 1 0"/>
                       <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -121,8 +121,8 @@
                       <site name="s1_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                       <site name="s1_p3_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                       <site name="s1_p3_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                      <body name="s1_p4" pos="0 0 0.048" gravcomp="1.18897">
-                        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00669279" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
+                      <body name="s1_p4" pos="0 0 0.048" gravcomp="1.09881">
+                        <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0128" diaginertia="4.36452e-06 3.58016e-06 9.08074e-07"/>
                         <joint name="s1_j4_axial" type="slide" damping="59.1667"/>
                         <joint name="s1_j4_bend" damping="0.0369792" axis="0 1 0"/>
                         <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -133,8 +133,8 @@
                         <site name="s1_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                         <site name="s1_p4_a0" size="0.002" pos="0.025 0 0.024" rgba="0.85 0.25 0.2 1"/>
                         <site name="s1_p4_a1" size="0.002" pos="-0.025 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                        <body name="s1_p5" pos="0 0 0.048" gravcomp="0.642241">
-                          <inertial pos="0 0 0.027887" quat="0.5 0.5 0.5 0.5" mass="0.023698" diaginertia="1.07754e-05 9.37553e-06 1.73975e-06"/>
+                        <body name="s1_p5" pos="0 0 0.048" gravcomp="0.715548">
+                          <inertial pos="0 0 0.027887" quat="0.5 0.5 0.5 0.5" mass="0.0298053" diaginertia="1.07754e-05 9.37553e-06 1.73975e-06"/>
                           <joint name="s1_j5_axial" type="slide" damping="59.1667"/>
                           <joint name="s1_j5_bend" damping="0.0369792" axis="0 1 0"/>
                           <geom size="0.031 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -152,8 +152,8 @@
                           <site name="s2_p0" size="0.003" pos="0 0 0.032" rgba="1 1 1 1"/>
                           <site name="s2_p0_a0" size="0.002" pos="0.0175 0 0.032" rgba="0.85 0.25 0.2 1"/>
                           <site name="s2_p0_a1" size="0.002" pos="-0.0175 0 0.032" rgba="0.2 0.4 0.85 1"/>
-                          <body name="s2_p1" pos="0 0 0.056" gravcomp="1.2315">
-                            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+                          <body name="s2_p1" pos="0 0 0.056" gravcomp="1.11495">
+                            <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
                             <joint name="s2_j1_axial" type="slide" damping="59.1667"/>
                             <joint name="s2_j1_bend" damping="0.0181198" axis="0 1 0"/>
                             <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -164,8 +164,8 @@
                             <site name="s2_p1" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                             <site name="s2_p1_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
                             <site name="s2_p1_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                            <body name="s2_p2" pos="0 0 0.048" gravcomp="1.2315">
-                              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+                            <body name="s2_p2" pos="0 0 0.048" gravcomp="1.11495">
+                              <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
                               <joint name="s2_j2_axial" type="slide" damping="59.1667"/>
                               <joint name="s2_j2_bend" damping="0.0181198" axis="0 1 0"/>
                               <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -176,8 +176,8 @@
                               <site name="s2_p2" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                               <site name="s2_p2_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
                               <site name="s2_p2_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                              <body name="s2_p3" pos="0 0 0.048" gravcomp="1.2315">
-                                <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+                              <body name="s2_p3" pos="0 0 0.048" gravcomp="1.11495">
+                                <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
                                 <joint name="s2_j3_axial" type="slide" damping="59.1667"/>
                                 <joint name="s2_j3_bend" damping="0.0181198" axis="0 1 0"/>
                                 <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -188,8 +188,8 @@
                                 <site name="s2_p3" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                                 <site name="s2_p3_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
                                 <site name="s2_p3_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                                <body name="s2_p4" pos="0 0 0.048" gravcomp="1.2315">
-                                  <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.00602319" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
+                                <body name="s2_p4" pos="0 0 0.048" gravcomp="1.11495">
+                                  <inertial pos="0 0 0.024" quat="0.5 0.5 0.5 0.5" mass="0.0121304" diaginertia="2.52615e-06 1.73425e-06 8.99537e-07"/>
                                   <joint name="s2_j4_axial" type="slide" damping="59.1667"/>
                                   <joint name="s2_j4_bend" damping="0.0181198" axis="0 1 0"/>
                                   <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
@@ -200,8 +200,8 @@
                                   <site name="s2_p4" size="0.003" pos="0 0 0.024" rgba="1 1 1 1"/>
                                   <site name="s2_p4_a0" size="0.002" pos="0.0175 0 0.024" rgba="0.85 0.25 0.2 1"/>
                                   <site name="s2_p4_a1" size="0.002" pos="-0.0175 0 0.024" rgba="0.2 0.4 0.85 1"/>
-                                  <body name="s2_p5" pos="0 0 0.048" gravcomp="0.557763">
-                                    <inertial pos="0 0 0.020627" quat="0.5 0.5 0.5 0.5" mass="0.00782398" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
+                                  <body name="s2_p5" pos="0 0 0.048" gravcomp="0.68191">
+                                    <inertial pos="0 0 0.020627" quat="0.5 0.5 0.5 0.5" mass="0.0108776" diaginertia="2.54921e-06 2.25142e-06 3.7111e-07"/>
                                     <joint name="s2_j5_axial" type="slide" damping="59.1667"/>
                                     <joint name="s2_j5_bend" damping="0.0181198" axis="0 1 0"/>
                                     <geom size="0.0235 0.006 0.0015" pos="0 0 0.024" type="box" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>

@@ -9,21 +9,21 @@
     <geom name="mount" size="0.06 0.03 0.01" pos="0 0 0.612" type="box" contype="0" conaffinity="0" rgba="0.3 0.3 0.35 1"/>
     <camera name="side" quat="0.707107 0.707107 0 0" pos="0 -0.85 0.475"/>
     <light name="key" pos="0.6 -0.8 1.4" dir="-0.425628 0.59588 -0.681005"/>
-    <body name="s0_p0" pos="0 0 0.6" quat="0 1 0 0" gravcomp="1.26212">
-      <inertial pos="0 0 0.005" quat="0.5 0.5 -0.5 0.5" mass="0.00719362" diaginertia="1.09431e-06 6.07103e-07 6.07103e-07"/>
+    <body name="s0_p0" pos="0 0 0.6" quat="0 1 0 0" gravcomp="1.11587">
+      <inertial pos="0 0 0.005" quat="0.5 0.5 -0.5 0.5" mass="0.0162728" diaginertia="1.09431e-06 6.07103e-07 6.07103e-07"/>
       <joint name="base" type="free" armature="1000"/>
-      <geom size="0.017 0.0005" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+      <geom size="0.017 0.0005" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
       <geom size="0.017 0.005" pos="0 0 0.005" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
       <site name="s0_p0" size="0.003" rgba="1 1 1 1"/>
       <site name="s0_p0_a0" size="0.002" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
       <site name="s0_p0_a1" size="0.002" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
       <site name="s0_p0_a2" size="0.002" pos="0.00909327 -0.00525 0" rgba="0.25 0.7 0.3 1"/>
-      <body name="s0_p1" pos="0 0 0.01" gravcomp="1.26212">
-        <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+      <body name="s0_p1" pos="0 0 0.01" gravcomp="1.11587">
+        <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
         <joint name="s0_j1_axial" type="slide" stiffness="5000" damping="250"/>
         <joint name="s0_j1_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
         <joint name="s0_j1_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-        <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+        <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
         <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
         <site name="s0_j1_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_j1_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -32,12 +32,12 @@
         <site name="s0_p1_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
         <site name="s0_p1_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
         <site name="s0_p1_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-        <body name="s0_p2" pos="0 0 0.02" gravcomp="1.26212">
-          <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+        <body name="s0_p2" pos="0 0 0.02" gravcomp="1.11587">
+          <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
           <joint name="s0_j2_axial" type="slide" stiffness="5000" damping="250"/>
           <joint name="s0_j2_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
           <joint name="s0_j2_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-          <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+          <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
           <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
           <site name="s0_j2_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_j2_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -46,12 +46,12 @@
           <site name="s0_p2_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
           <site name="s0_p2_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
           <site name="s0_p2_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-          <body name="s0_p3" pos="0 0 0.02" gravcomp="1.26212">
-            <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+          <body name="s0_p3" pos="0 0 0.02" gravcomp="1.11587">
+            <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
             <joint name="s0_j3_axial" type="slide" stiffness="5000" damping="250"/>
             <joint name="s0_j3_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
             <joint name="s0_j3_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-            <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+            <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
             <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
             <site name="s0_j3_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_j3_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -60,12 +60,12 @@
             <site name="s0_p3_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
             <site name="s0_p3_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
             <site name="s0_p3_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-            <body name="s0_p4" pos="0 0 0.02" gravcomp="1.26212">
-              <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+            <body name="s0_p4" pos="0 0 0.02" gravcomp="1.11587">
+              <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
               <joint name="s0_j4_axial" type="slide" stiffness="5000" damping="250"/>
               <joint name="s0_j4_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
               <joint name="s0_j4_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-              <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+              <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
               <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
               <site name="s0_j4_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_j4_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -74,15 +74,15 @@
               <site name="s0_p4_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
               <site name="s0_p4_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
               <site name="s0_p4_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-              <body name="s0_p5" pos="0 0 0.02" gravcomp="1.05643">
-                <inertial pos="0 0 0.0225" mass="0.0386741" diaginertia="8.63996e-06 8.63996e-06 5.69808e-06"/>
+              <body name="s0_p5" pos="0 0 0.02" gravcomp="1.02744">
+                <inertial pos="0 0 0.0225" mass="0.0795305" diaginertia="8.63996e-06 8.63996e-06 5.69808e-06"/>
                 <joint name="s0_j5_axial" type="slide" stiffness="5000" damping="250"/>
                 <joint name="s0_j5_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                 <joint name="s0_j5_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                 <geom size="0.017 0.005" pos="0 0 0.005" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                 <geom size="0.017 0.0125" pos="0 0 0.0225" type="cylinder" contype="2" rgba="0.45 0.45 0.45 1" fluidshape="ellipsoid" mass="0"/>
-                <geom size="0.017 0.0005" pos="0 0 0.035" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                <geom size="0.017 0.0005" pos="0 0 0.035" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                 <geom size="0.017 0.005" pos="0 0 0.04" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                 <site name="s0_j5_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
                 <site name="s0_j5_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -95,12 +95,12 @@
                 <site name="s1_p0_a0" size="0.002" pos="0 0.0105 0.035" rgba="0.85 0.25 0.2 1"/>
                 <site name="s1_p0_a1" size="0.002" pos="-0.00909327 -0.00525 0.035" rgba="0.2 0.4 0.85 1"/>
                 <site name="s1_p0_a2" size="0.002" pos="0.00909327 -0.00525 0.035" rgba="0.25 0.7 0.3 1"/>
-                <body name="s1_p1" pos="0 0 0.045" gravcomp="1.26212">
-                  <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+                <body name="s1_p1" pos="0 0 0.045" gravcomp="1.11587">
+                  <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
                   <joint name="s1_j1_axial" type="slide" stiffness="5000" damping="250"/>
                   <joint name="s1_j1_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                   <joint name="s1_j1_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                  <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                  <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                   <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                   <site name="s1_j1_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
                   <site name="s1_j1_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -109,12 +109,12 @@
                   <site name="s1_p1_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
                   <site name="s1_p1_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
                   <site name="s1_p1_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-                  <body name="s1_p2" pos="0 0 0.02" gravcomp="1.26212">
-                    <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+                  <body name="s1_p2" pos="0 0 0.02" gravcomp="1.11587">
+                    <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
                     <joint name="s1_j2_axial" type="slide" stiffness="5000" damping="250"/>
                     <joint name="s1_j2_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                     <joint name="s1_j2_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                    <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                    <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                     <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                     <site name="s1_j2_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
                     <site name="s1_j2_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -123,12 +123,12 @@
                     <site name="s1_p2_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
                     <site name="s1_p2_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
                     <site name="s1_p2_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-                    <body name="s1_p3" pos="0 0 0.02" gravcomp="1.26212">
-                      <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+                    <body name="s1_p3" pos="0 0 0.02" gravcomp="1.11587">
+                      <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
                       <joint name="s1_j3_axial" type="slide" stiffness="5000" damping="250"/>
                       <joint name="s1_j3_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                       <joint name="s1_j3_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                      <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                      <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                       <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                       <site name="s1_j3_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
                       <site name="s1_j3_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -137,12 +137,12 @@
                       <site name="s1_p3_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
                       <site name="s1_p3_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
                       <site name="s1_p3_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-                      <body name="s1_p4" pos="0 0 0.02" gravcomp="1.26212">
-                        <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0143872" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
+                      <body name="s1_p4" pos="0 0 0.02" gravcomp="1.11587">
+                        <inertial pos="0 0 0.01" quat="0.5 0.5 -0.5 0.5" mass="0.0325456" diaginertia="2.18862e-06 1.57389e-06 1.57389e-06"/>
                         <joint name="s1_j4_axial" type="slide" stiffness="5000" damping="250"/>
                         <joint name="s1_j4_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                         <joint name="s1_j4_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                        <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                        <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                         <geom size="0.017 0.01" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                         <site name="s1_j4_a0" size="0.0015" pos="0 0.0105 0" rgba="0.85 0.25 0.2 1"/>
                         <site name="s1_j4_a1" size="0.0015" pos="-0.00909327 -0.00525 0" rgba="0.2 0.4 0.85 1"/>
@@ -151,12 +151,12 @@
                         <site name="s1_p4_a0" size="0.002" pos="0 0.0105 0.01" rgba="0.85 0.25 0.2 1"/>
                         <site name="s1_p4_a1" size="0.002" pos="-0.00909327 -0.00525 0.01" rgba="0.2 0.4 0.85 1"/>
                         <site name="s1_p4_a2" size="0.002" pos="0.00909327 -0.00525 0.01" rgba="0.25 0.7 0.3 1"/>
-                        <body name="s1_p5" pos="0 0 0.02" gravcomp="0.947438">
-                          <inertial pos="0 0 0.0442996" mass="0.0894805" diaginertia="5.02482e-05 5.02482e-05 1.72011e-05"/>
+                        <body name="s1_p5" pos="0 0 0.02" gravcomp="0.968169">
+                          <inertial pos="0 0 0.0442996" mass="0.147758" diaginertia="5.02482e-05 5.02482e-05 1.72011e-05"/>
                           <joint name="s1_j5_axial" type="slide" stiffness="5000" damping="250"/>
                           <joint name="s1_j5_bend_x" stiffness="0.385" damping="0.01925" axis="1 0 0"/>
                           <joint name="s1_j5_bend_y" stiffness="0.385" damping="0.01925" axis="0 1 0"/>
-                          <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" fluidshape="ellipsoid" mass="0"/>
+                          <geom size="0.017 0.0005" pos="0 0 0.01" type="cylinder" contype="2" rgba="0.75 0.75 0.72 1" mass="0"/>
                           <geom size="0.017 0.005" pos="0 0 0.005" type="cylinder" contype="2" rgba="0.9 0.8 0.6 0.6" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.017 0.0125" pos="0 0 0.0225" type="cylinder" contype="2" rgba="0.45 0.45 0.45 1" fluidshape="ellipsoid" mass="0"/>
                           <geom size="0.0233021" pos="0 0 0.0583021" contype="2" rgba="0.45 0.45 0.45 1" fluidshape="ellipsoid" mass="0"/>

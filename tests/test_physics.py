@@ -8,7 +8,7 @@ import pytest
 
 from conftest import in_medium, reference
 from mjsoft.actuator import free_strain
-from mjsoft.layout import arm_layout, segment_starts
+from mjsoft.layout import arm_layout, segment_starts, total_mass
 from mjsoft.model import GRAVITY, actuator_name
 from mjsoft.sim import ArmSim
 from mjsoft.units import PSI
@@ -105,7 +105,7 @@ def test_static_base_force_in_air_is_the_weight():
     spec = in_medium(reference("80-65-50"), "air")
     sim = ArmSim(spec)
     sim.settle(speed=1e-6)
-    weight = sim.model.body_mass.sum() * GRAVITY
+    weight = total_mass(spec) * GRAVITY
     force = sim.base_wrench().force
     assert -force[2] == pytest.approx(weight, rel=0.005)
     assert np.hypot(force[0], force[1]) < 1e-6 * weight
@@ -124,6 +124,7 @@ def test_base_torque_of_a_bent_arm_is_weight_times_lever():
     com = sim.data.subtree_com[base]
     # Air buoyancy (gravcomp) is uniform enough here to act at the COM.
     net_weight = np.sum((1 - sim.model.body_gravcomp) * sim.model.body_mass) * GRAVITY
+    assert net_weight == pytest.approx(total_mass(spec) * GRAVITY, rel=0.002)
     lever = com - np.array(spec.base.position)
     expected = np.cross(lever, [0, 0, -net_weight])
     torque = sim.base_wrench().torque
@@ -149,7 +150,7 @@ def test_neutrally_buoyant_arm_weighs_nothing_in_water():
     sim = ArmSim(spec)
     assert np.allclose(sim.model.body_gravcomp[1:], 1.0)
     sim.settle(speed=1e-6)
-    weight = sim.model.body_mass.sum() * GRAVITY
+    weight = total_mass(spec) * GRAVITY
     assert abs(sim.base_wrench().force[2]) < 0.01 * weight
     # ...and the same arm in air weighs its full weight.
     dry = ArmSim(in_medium(spec, "air"))
@@ -196,9 +197,13 @@ def spec_mass_and_com(spec):
     return masses.sum(), float(np.sum(masses * zs) / masses.sum())
 
 
+def without_added_mass(spec):
+    return spec.replace(medium=dataclasses.replace(spec.medium, added_mass=False))
+
+
 @pytest.mark.parametrize("name", ["80-65-50", "80-50-35", "35"])
 def test_mass_and_centre_of_mass_match_the_spec(name):
-    spec = reference(name)
+    spec = without_added_mass(reference(name))
     sim = ArmSim(spec)
     mass, com_z = spec_mass_and_com(spec)
     assert sim.model.body_mass.sum() == pytest.approx(mass, rel=1e-9)
@@ -208,13 +213,54 @@ def test_mass_and_centre_of_mass_match_the_spec(name):
     assert sim.data.subtree_com[base] == pytest.approx(expected, abs=1e-9)
 
 
-def test_spatial_arm_mass_matches_its_body():
-    spec = reference("spatial-2seg")
-    sim = ArmSim(spec)
-    total = 0.0
+def spatial_hull(spec):
+    """Body mass and sideways added mass of the spatial arm, from its spec's numbers."""
+    mass = added = 0.0
+    rho = spec.medium.density
     for seg in spec.segments:
         r, bore = seg.body.diameter / 2, seg.actuator.inner_diameter / 2
-        total += seg.body.density * np.pi * (r**2 * (seg.length + seg.dead_length) - 3 * bore**2 * seg.length)
-    total += spec.tip.mass
-    assert sim.model.body_mass.sum() == pytest.approx(total, rel=1e-9)
-    assert sum(b.mass for b in arm_layout(spec)) == pytest.approx(total, rel=1e-9)
+        mass += seg.body.density * np.pi * (r**2 * (seg.length + seg.dead_length) - 3 * bore**2 * seg.length)
+        added += rho * np.pi * r**2 * (seg.length + seg.dead_length)
+    return mass + spec.tip.mass, added + rho * spec.tip.volume / 2
+
+
+def test_spatial_arm_mass_matches_its_body():
+    spec = reference("spatial-2seg")
+    mass, added = spatial_hull(spec)
+    assert total_mass(spec) == pytest.approx(mass, rel=1e-9)
+    assert ArmSim(spec).model.body_mass.sum() == pytest.approx(mass + added, rel=1e-9)
+    assert ArmSim(without_added_mass(spec)).model.body_mass.sum() == pytest.approx(mass, rel=1e-9)
+
+
+def test_planar_arm_carries_the_added_mass_of_its_tubes():
+    spec = reference("80-65-50")
+    added = sum(seg.n_actuators * 1000.0 * np.pi * (seg.actuator.outer_diameter / 2) ** 2 * seg.length
+                for seg in spec.segments)
+    assert ArmSim(spec).model.body_mass.sum() == pytest.approx(total_mass(spec) + added, rel=1e-9)
+
+
+def test_the_arm_accelerates_sideways_as_if_carrying_the_water_it_displaces():
+    """Free the spatial arm in weightless water and push it sideways with a uniform field.
+
+    MuJoCo's fluid model alone would let it accelerate at F / m; the water it must set moving,
+    rho pi R^2 per length of hull (a cylinder in cross flow) plus half the tip sphere's
+    displaced volume, makes it F / (m + m_A).
+    """
+    spec = reference("spatial-2seg").replace(gravity=False)
+    mass, added = spatial_hull(spec)
+    for with_added, expected in ((True, mass + added), (False, mass)):
+        arm = spec if with_added else without_added_mass(spec)
+        sim = ArmSim(arm)
+        m = sim.model
+        m.eq_active0[:] = 0
+        m.dof_armature[:6] = 0.0
+        sim.reset()
+        # A uniform field pushes each body in proportion to its own (physical) mass.
+        physical = np.array([0.0] + [b.mass for b in arm_layout(arm)])
+        sim.data.xfrc_applied[:, 0] = physical * 1.0  # 1 m/s^2 worth of force
+        sim.step(10)  # 20 ms from rest: drag (quadratic in the tiny speed) stays negligible
+        mujoco.mj_forward(m, sim.data)  # velocities of the bodies at the new state
+        mujoco.mj_subtreeVel(m, sim.data)
+        com_acc = sim.data.subtree_linvel[1, 0] / sim.time
+        # Net force over the total inertia the arm carries.
+        assert com_acc == pytest.approx(physical.sum() / expected, rel=0.01)
