@@ -24,7 +24,7 @@ import numpy as np
 
 from mjsoft.actuator import gain_parameters
 from mjsoft.layout import BodyLayout, actuator_xy, arm_layout, body_name
-from mjsoft.spec import ArmSpec
+from mjsoft.spec import ArmSpec, SegmentSpec
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -111,9 +111,8 @@ def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
     parent, parent_z = m.worldbody, None
     for lay in layouts:
         if parent_z is None:
-            body = parent.add_body(name=lay.name, pos=list(spec.base.position), quat=pointing_quat(spec.base.pointing))
-            base_joint = body.add_freejoint(name=BASE_JOINT)
-            base_joint.armature = BASE_ARMATURE
+            body = add_welded_base(m, lay.name, spec.base.position, pointing_quat(spec.base.pointing),
+                                   spec.simulation.timestep)
         else:
             body = parent.add_body(name=lay.name, pos=[0.0, 0.0, lay.origin_z - parent_z])
             _add_joints(body, spec, lay)
@@ -126,15 +125,27 @@ def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
     parent.add_site(name=TIP_SITE, pos=[0.0, 0.0, spec.rest_length - last.origin_z], size=[0.004, 0, 0],
                     rgba=[1, 0.8, 0, 1])
     _add_tendons_and_actuators(m, spec)
+    return m
+
+
+def add_welded_base(m: mujoco.MjSpec, name: str, position, quat, timestep: float):
+    """A free body at the mount point held to the world by a stiff weld: the mount and its sensor.
+
+    The weld's force is the full wrench on the mount (fluid and buoyancy included), read by
+    mjsoft.sim.weld_wrench; the free joint's armature stands for the mount and carriage.
+    Returns the body, to which the caller adds the arm.
+    """
+    body = m.worldbody.add_body(name=name, pos=list(position), quat=list(quat))
+    base_joint = body.add_freejoint(name=BASE_JOINT)
+    base_joint.armature = BASE_ARMATURE
     weld = m.add_equality(name=BASE_WELD, type=mujoco.mjtEq.mjEQ_WELD, objtype=mujoco.mjtObj.mjOBJ_BODY,
-                          name1=BASE_BODY, name2="world",
-                          solref=[max(0.005, 2.0 * spec.simulation.timestep), 1.0])
+                          name1=name, name2="world", solref=[max(0.005, 2.0 * timestep), 1.0])
     # Anchor at the mount point (body2 = world coordinates); zero relative quaternion means "the
     # pose at qpos0"; torquescale 1 m weighs rotation and translation alike.
     weld.data[:] = 0.0
-    weld.data[0:3] = list(spec.base.position)
+    weld.data[0:3] = list(position)
     weld.data[10] = 1.0
-    return m
+    return body
 
 
 def arm_model(spec: ArmSpec) -> mujoco.MjModel:
@@ -215,15 +226,21 @@ def _set_inertial(body, lay: BodyLayout, spec: ArmSpec) -> None:
         raise ValueError(f"body {lay.name}: has no mass; give its plate or actuator a density")
     com = lay.com()
     inertia = lay.inertia_about_com()
+    rho = spec.medium.density
+    # Added mass: MuJoCo's ellipsoid fluid model applies only the velocity terms of the added-mass
+    # force, never -m_A dv/dt, so a body accelerates through water as if through air. The body
+    # carries the strip-theory added mass instead, at its COM (translation only: MuJoCo's body
+    # mass is a scalar, so the axial added mass of these slender pieces is overstated).
+    added = lay.added_mass(rho) if spec.medium.added_mass else 0.0
     body.explicitinertial = True
-    body.mass = mass
+    body.mass = mass + added
     body.ipos = list(com - [0, 0, lay.origin_z])
     body.fullinertia = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-    # Buoyancy: the medium pushes up with rho * V * g. gravcomp = rho V / m cancels that share of
-    # gravity at the body COM (buoyancy acts at the centre of volume, which coincides with the COM
-    # here to within the plates' offset from the tubes; the difference is neglected).
+    # Buoyancy: the medium pushes up with rho V g; gravcomp cancels that share of gravity, and all
+    # of the added mass's, so the body weighs (m - rho V) g. It acts at the COM rather than the
+    # centre of volume; they differ by the plates' offset from the tubes, which is neglected.
     if spec.gravity:
-        body.gravcomp = spec.medium.density * lay.volume / mass
+        body.gravcomp = (rho * lay.volume + added) / (mass + added)
 
 
 def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
@@ -247,7 +264,10 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
             radius, length = comp.size
             geom = body.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[radius, length / 2, 0], pos=pos,
                                  rgba=rgba, **common)
-        geom.fluid_ellipsoid = 1.0  # fluidshape="ellipsoid" with the default coefficients
+        # fluidshape="ellipsoid" with the default coefficients; plates inside an elastomer body
+        # are slices of it and meet no water of their own (as thin discs they would add Kutta lift).
+        if not (comp.kind == "plate" and _segment_of(spec, lay, comp).body is not None):
+            geom.fluid_ellipsoid = 1.0
 
     if lay.segment >= 0:
         # The actuator also passes through the hinge plane at its offset: the tendon then keeps its
@@ -264,6 +284,12 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
         for k, (x, y) in enumerate(actuator_xy(seg)):
             body.add_site(name=site_name(st.segment, st.plate, k), pos=[x, y, rel(st.z)], size=[0.002, 0, 0],
                           rgba=ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)])
+
+
+def _segment_of(spec: ArmSpec, lay: BodyLayout, comp) -> SegmentSpec:
+    """The segment a plate component belongs to (a junction body holds plates of two segments)."""
+    station = min(lay.stations, key=lambda st: abs(st.z - comp.com[2]))
+    return spec.segments[station.segment]
 
 
 def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:

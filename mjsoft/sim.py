@@ -186,26 +186,41 @@ class ArmSim:
 
     def base_wrench(self) -> Wrench:
         """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
-        d = self.data
-        force, torque = mount_wrench(self.weld_generalized_force(), d.xmat[self._base_body], d.xpos[self._base_body],
-                                     self._mount)
-        return Wrench(force=force, torque=torque)
+        return weld_wrench(self.model, self.data, self._weld, self._base_body, self._mount)
 
     def weld_generalized_force(self) -> np.ndarray:
         """What the mount passes on to the arm, on the base's six free-joint dofs (see mount_wrench)."""
-        m, d = self.model, self.data
-        if m.neq == 1 and d.nefc == d.ne:
-            # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
-            # (MuJoCo's J^T f, the sum below), read without assembling it again.
-            weld = d.qfrc_constraint[self._base_dofs]
-        else:
-            rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == self._weld))
-            jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, self._base_dofs]
-            weld = jac.T @ d.efc_force[rows]
-        # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
-        # what it passes on to the arm is the weld force less its own inertial force.
-        armature = m.dof_armature[self._base_dofs] * d.qacc[self._base_dofs]
-        return weld - armature
+        return weld_generalized_force(self.model, self.data, self._weld, self._base_dofs)
+
+
+def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body: int,
+                mount: np.ndarray) -> Wrench:
+    """Wrench on the mount of a free base body held by a weld (see mjsoft.model.add_welded_base).
+
+    The one reading of a mount's 6-axis sensor, shared by every model built that way (the arms,
+    and rigid comparison arms): what the weld holds, less the mount's own inertial force.
+    """
+    adr = model.jnt_dofadr[model.body_jntadr[base_body]]
+    generalized = weld_generalized_force(model, data, weld, slice(adr, adr + 6))
+    force, torque = mount_wrench(generalized, data.xmat[base_body], data.xpos[base_body], mount)
+    return Wrench(force=force, torque=torque)
+
+
+def weld_generalized_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
+    """The weld's generalized force on the base's six free-joint dofs, less the mount's inertial force."""
+    m, d = model, data
+    if m.neq == 1 and d.nefc == d.ne:
+        # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
+        # (MuJoCo's J^T f, the sum below), read without assembling it again.
+        weld_force = d.qfrc_constraint[dofs]
+    else:
+        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
+        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
+        weld_force = jac.T @ d.efc_force[rows]
+    # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
+    # what it passes on to the arm is the weld force less its own inertial force.
+    armature = m.dof_armature[dofs] * d.qacc[dofs]
+    return weld_force - armature
 
 
 def shapes_from_sites(spec: ArmSpec, marker_xpos: np.ndarray, first_xmat: np.ndarray) -> SegmentShapes:
@@ -225,7 +240,7 @@ def shapes_from_sites(spec: ArmSpec, marker_xpos: np.ndarray, first_xmat: np.nda
 
 def mount_wrench(generalized: np.ndarray, base_xmat: np.ndarray, base_xpos: np.ndarray,
                  mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(force, torque) of the arm on its mount from ArmSim.weld_generalized_force; batches alike.
+    """(force, torque) of the arm on its mount from weld_generalized_force; batches alike.
 
     Free-joint dofs: translation in world axes, rotation in the base body's axes about its origin;
     the torque is moved from the base body origin to the mount point (they differ by the weld's give).
