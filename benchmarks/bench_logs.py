@@ -165,6 +165,22 @@ def resimulation(steps: int, repeats: int, folder: Path) -> None:
     print(f"  target: at least as fast as the simulation: {'MET' if ratio >= 1.0 else 'NOT MET'}")
 
 
+def readings(repeats: int) -> None:
+    """ArmSim's readings that the recorder shares (core change of this issue), per call."""
+    sim = ArmSim(SPEC)
+    sim.data.ctrl[0] = 8 * PSI
+    sim.step(300)
+    print("\nArmSim readings on 80-65-50, best of", repeats, "x 2000 calls:")
+    for name in ("segment_shapes", "base_wrench"):
+        call, best = getattr(sim, name), float("inf")
+        for _ in range(repeats):
+            start = time.perf_counter()
+            for _ in range(2000):
+                call()
+            best = min(best, (time.perf_counter() - start) / 2000)
+        print(f"  {name}(): {best * 1e6:.1f} us")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=5000, help="steps per run (default 5000: 40 s simulated)")
@@ -176,6 +192,7 @@ def main() -> None:
         in_loop_share(max(args.steps, 20_000), folder)
         reading(args.steps, args.repeats, folder)
         resimulation(args.steps, args.repeats, folder)
+    readings(args.repeats)
 
 
 if __name__ == "__main__":
