@@ -75,6 +75,7 @@ class ArmSim:
         self._mount = np.array(spec.base.position, dtype=float)
         self.marker_sites = np.concatenate(self._markers)  # every plate centre, segment by segment
         self.first_marker_sites = np.array([ids[0] for ids in self._markers])
+        self._fresh_time = None
         self.reset()
 
     # --- commands ---------------------------------------------------------------------------
@@ -93,9 +94,21 @@ class ArmSim:
         arm is then held at zero pressure until it stops moving (the clock keeps running).
         """
         mujoco.mj_resetData(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)
+        self.refresh(force=True)
         if settle:
             self.settle()
+
+    def refresh(self, force: bool = False) -> None:
+        """Bring positions, lengths and forces up to the current state; every reading calls it.
+
+        mj_step integrates to the new state but leaves MuJoCo's derived quantities (site
+        positions, tendon lengths, constraint forces) at the state before the step. mj_forward
+        recomputes them and leaves the warm start alone, so reading never changes the
+        trajectory. `force` after changing qpos or qvel by hand at the same time.
+        """
+        if force or self.data.time != self._fresh_time:
+            mujoco.mj_forward(self.model, self.data)
+            self._fresh_time = self.data.time
 
     def set_pressure(self, segment: int, actuator: int, pressure: float) -> None:
         """Command one actuator's gauge pressure (Pa); clipped to its rating by the model."""
@@ -150,11 +163,13 @@ class ArmSim:
 
     def tendon_lengths(self) -> np.ndarray:
         """Length of every actuator (pressure tendon), in model actuator order."""
+        self.refresh()
         ids = [t for seg in self._tendons for t in seg]
         return np.array(self.data.ten_length[ids])
 
     def plate_positions(self, segment: int, frame: str = "world") -> np.ndarray:
         """(plates, 3) plate centres, in world or in the segment's first-plate frame."""
+        self.refresh()
         ids = self._markers[segment]
         pts = np.array(self.data.site_xpos[ids])
         if frame == "world":
@@ -165,6 +180,7 @@ class ArmSim:
 
     def segment_shapes(self) -> SegmentShapes:
         """Curvature, arc length and bending plane of every segment, fitted once from plate positions."""
+        self.refresh()
         d = self.data
         return shapes_from_sites(self.spec, d.site_xpos[self.marker_sites], d.site_xmat[self.first_marker_sites])
 
@@ -182,14 +198,17 @@ class ArmSim:
 
     def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tip position (m, world) and orientation (3x3, arm tip frame in world)."""
+        self.refresh()
         return np.array(self.data.site_xpos[self._tip]), np.array(self.data.site_xmat[self._tip]).reshape(3, 3)
 
     def base_wrench(self) -> Wrench:
         """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
+        self.refresh()
         return weld_wrench(self.model, self.data, self._weld, self._base_body, self._mount)
 
     def weld_generalized_force(self) -> np.ndarray:
         """What the mount passes on to the arm, on the base's six free-joint dofs (see mount_wrench)."""
+        self.refresh()
         return weld_generalized_force(self.model, self.data, self._weld, self._base_dofs)
 
 

@@ -191,6 +191,7 @@ def test_batched_shapes_equal_per_instant_shapes():
         for _ in range(30):  # more than the scalar-fit threshold, so the vectorized fit runs
             sim.data.ctrl[:] = rng.uniform(0, 1, sim.model.nu) * sim.model.actuator_ctrlrange[:, 1]
             sim.step(20)
+            sim.refresh()
             xpos.append(sim.data.site_xpos[sim.marker_sites].copy())
             xmat.append(sim.data.site_xmat[sim.first_marker_sites].copy())
             expected.append(sim.segment_shapes())
@@ -225,6 +226,7 @@ def test_weld_force_shortcut_equals_the_constraint_rows():
     sim = ArmSim(load_arm("80-65-50"))
     sim.data.ctrl[0] = 6e4
     sim.step(150)
+    sim.refresh()
     m, d = sim.model, sim.data
     rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == sim._weld))
     jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, sim._base_dofs]

@@ -258,7 +258,7 @@ def test_video_without_a_gl_backend_says_what_to_install(demo_log, tmp_path):
 
 def test_derived_channels_at_every_step(demo_log, tmp_path):
     """Recomputed from the states: commands exact at every step, and the live readings of each
-    frame are those of the state one step earlier (MuJoCo's positions after mj_step lag by one)."""
+    frame are those of the state stamped with it (ArmSim refreshes MuJoCo's positions after mj_step)."""
     from mjsoft.logs.derive import derive
 
     path, live = demo_log
@@ -272,8 +272,8 @@ def test_derived_channels_at_every_step(demo_log, tmp_path):
     for k, t in enumerate(logged["time"][1:], start=1):
         row = int(np.searchsorted(times, t))
         assert times[row] == t
-        np.testing.assert_allclose(logged["curvature"][k], derived["/segments"]["curvature"][row - 1], atol=1e-12)
-        np.testing.assert_allclose(wrench["force.z"][k], derived["/base/wrench"]["force.z"][row - 1], rtol=1e-12)
+        np.testing.assert_allclose(logged["curvature"][k], derived["/segments"]["curvature"][row], atol=1e-12)
+        np.testing.assert_allclose(wrench["force.z"][k], derived["/base/wrench"]["force.z"][row], rtol=1e-12)
     out, counts = export(reader, tmp_path / "derived.npz", ["/segments"], derived=True)
     data = np.load(out)
     assert counts["/derived/segments"] == 601 and data["derived/segments/curvature"].shape == (601, 3)

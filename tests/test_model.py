@@ -83,3 +83,22 @@ def test_randomized_arms_simulate_the_same_bits():
         sim.run(1.0)
         runs.append(np.concatenate([sim.data.qpos, sim.data.qvel, sim.data.act]))
     assert np.array_equal(runs[0], runs[1])
+
+
+def test_readings_describe_the_state_after_the_step_and_do_not_change_it():
+    """mj_step leaves positions at the state before the step; ArmSim's readings refresh them,
+    and refreshing (mj_forward) leaves the trajectory bit for bit as it was."""
+    spec = reference("80-65-50")
+    quiet, watched = ArmSim(spec), ArmSim(spec)
+    for sim in (quiet, watched):
+        sim.set_pressure(0, 0, 60e3)
+    for _ in range(50):
+        quiet.step()
+        watched.step()
+        tip = watched.tip_pose()[0]
+        expected = watched.data.site_xpos[watched._tip].copy()
+        mujoco.mj_kinematics(watched.model, watched.data)
+        assert np.array_equal(tip, watched.data.site_xpos[watched._tip]) and np.array_equal(tip, expected)
+        watched.base_wrench()
+    for field in ("qpos", "qvel", "act", "qacc_warmstart"):
+        assert np.array_equal(getattr(quiet.data, field), getattr(watched.data, field)), field

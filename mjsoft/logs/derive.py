@@ -3,9 +3,8 @@
 A log records the display channels (pressures, segment shapes, base wrench, tip pose) at the
 display rate only; its state stream holds every step. This sets each logged state in the model
 rebuilt from spec.toml, runs mj_forward, and reads what ArmSim reads, so the channels come back
-at full rate, for analysis and training. Two differences from the logged channels:
-- readings are those of the state itself (mj_forward), where the live ones, taken right after
-  mj_step, see MuJoCo's positions and forces from before the step (see docs/logs.md);
+at full rate, for analysis and training. The readings are those of the state itself
+(mj_forward), as the live ones are (ArmSim.refresh). One difference from the logged channels:
 - the constraint solver starts from the previous row's acceleration, as in the run, so with
   every step recorded the base wrench is the run's; rows further apart (record() after run())
   or a window that starts mid-run give it to the solver's tolerance (~1e-4 of the force).

@@ -259,6 +259,7 @@ class Recorder:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
             self._next_frame = (math.floor(t / period + 1e-9) + 1) * period - 1e-9
+        self.sim.refresh()  # positions and forces of this state, not of the one before the step
         d, base = self._data, self._base
         time_, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = \
             self._frame_views[self._n_frames]
