@@ -4,12 +4,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Ramp:
     """Rest, ramp linearly 0 -> peak, hold, and (optionally) ramp back down to 0.
 
-    Times in s, pressure in Pa. `command(t)` is the commanded pressure at time t.
+    Times in s, pressure in Pa. `command(t)` is the commanded pressure at time t; `commands(t)`
+    the same for an array of times (one formula for both, so a sweep that precomputes its
+    commands sends exactly what a step-by-step caller would).
     """
 
     peak: float
@@ -30,14 +34,20 @@ class Ramp:
     def duration(self) -> float:
         return self.rest_time + self.ramp_time * (2 if self.down else 1) + self.hold_time
 
+    @property
+    def active(self) -> tuple[float, float]:
+        """(start, end) of the part that moves or holds pressure: from the end of the rest to the end."""
+        return self.rest_time, self.duration
+
+    def commands(self, times) -> np.ndarray:
+        """Commanded pressure at each of `times` (s), as float64."""
+        t = np.asarray(times, dtype=float) - self.rest_time
+        up = np.clip(t / self.ramp_time, 0.0, 1.0)
+        if not self.down:
+            return self.peak * up
+        after_hold = t - self.ramp_time - self.hold_time
+        down = np.clip(1.0 - after_hold / self.ramp_time, 0.0, 1.0)
+        return self.peak * np.minimum(up, down)
+
     def command(self, t: float) -> float:
-        t = t - self.rest_time
-        if t <= 0:
-            return 0.0
-        if t < self.ramp_time:
-            return self.peak * t / self.ramp_time
-        t -= self.ramp_time
-        if t < self.hold_time or not self.down:
-            return self.peak
-        t -= self.hold_time
-        return self.peak * max(0.0, 1.0 - t / self.ramp_time)
+        return float(self.commands(t))

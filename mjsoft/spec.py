@@ -317,6 +317,10 @@ def _convert(f: dataclasses.Field, raw: Any, path: str) -> Any:
         if not isinstance(raw, bool):
             raise SpecError(f"{path}: expected true or false, got {raw!r}")
         return raw
+    if f.type == "int":
+        if isinstance(raw, bool) or not isinstance(raw, int):
+            raise SpecError(f"{path}: expected an integer, got {raw!r}")
+        return raw
     if f.type == "str":
         if not isinstance(raw, str):
             raise SpecError(f"{path}: expected a string, got {raw!r}")

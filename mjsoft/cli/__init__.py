@@ -13,7 +13,7 @@ import sys
 from mjsoft import __version__
 from mjsoft.errors import USER_ERRORS
 
-COMMANDS = ["demo", "build", "spec"]
+COMMANDS = ["demo", "build", "spec", "dataset", "plot"]
 
 
 def make_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,359 @@
+"""Pressure sweeps of one segment (or of every segment together), sampled as the lab samples them.
+
+A sweep rests at zero pressure, ramps the commanded pressure of one actuator per driven segment
+from 0 to its rating (optionally holds and ramps back down: `mjsoft.protocols.Ramp`), and takes
+`samples` readings evenly spaced in time from the start of the ramp to the end of the schedule.
+Each reading holds, for every actuator, the commanded pressure, the actual pressure (the lagged
+activation) and the pressure a sensor reads (actual + a per-sweep offset + white noise, the
+N(mu, sigma^2) of 001 eq. 8), and for every segment the true curvature, arc length and bending
+plane and the same fitted from plate markers with motion-capture noise added.
+
+001's input control pressure u is the sensor-read pressure: `SweepSamples.sensor`. The command
+and the noiseless actual pressure are kept beside it.
+
+What a sweep log holds (when a LogWriter is given):
+    /mujoco/state, /actuators/*, /segments, /base/wrench, /tip/pose
+        the Recorder's streams every `record_every` steps (and at the last step)
+    /sweep/command, /sweep/pressure, /sweep/sensor    (Pressures) at each sample instant
+    /sweep/segments (true), /sweep/mocap (measured)   (Segments) at each sample instant
+The /sweep/* topics are exactly the sample arrays: `samples_from_log` reads them back bit for bit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from mjsoft.curvature import arc_length, planar_curvature, spatial_curvature
+from mjsoft.logs import LogReader, LogWriter, Recorder
+from mjsoft.logs import messages as msg
+from mjsoft.logs.reader import LogError
+from mjsoft.model import site_name
+from mjsoft.protocols import Ramp
+from mjsoft.sim import ArmSim, SimulationUnstable
+from mjsoft.spec import ArmSpec, SpecError, quantity
+
+SAMPLE_TOPICS = {
+    "/sweep/command": msg.Pressures,
+    "/sweep/pressure": msg.Pressures,
+    "/sweep/sensor": msg.Pressures,
+    "/sweep/segments": msg.Segments,
+    "/sweep/mocap": msg.Segments,
+}
+
+
+@dataclass(frozen=True)
+class SweepProtocol:
+    """What a sweep commands and when it samples. Load from a task file with spec.from_table."""
+
+    actuator: int = dataclasses.field(default=0, metadata={"doc": "actuator driven in each swept segment"})
+    peak: float = quantity("pressure", ">=0", 0.0, doc="top of the ramp; 0: the actuator's pressure rating")
+    rest_time: float = quantity("time", ">=0", 1.5, doc="at zero pressure before the ramp (settling from rest)")
+    ramp_time: float = quantity("time", ">0", 8.0, doc="0 -> peak (and peak -> 0 when down)")
+    hold_time: float = quantity("time", ">=0", 0.0, doc="at the peak")
+    down: bool = dataclasses.field(default=False, metadata={"doc": "ramp back down to 0 after the hold"})
+    samples: int = dataclasses.field(default=100, metadata={"doc": "readings per sweep, evenly spaced in time"})
+
+    def __post_init__(self):
+        if not isinstance(self.actuator, int) or self.actuator < 0:
+            raise SpecError(f"protocol.actuator: must be an integer >= 0, got {self.actuator!r}")
+        if not isinstance(self.samples, int) or self.samples < 2:
+            raise SpecError(f"protocol.samples: must be an integer >= 2, got {self.samples!r}")
+        for name in ("peak", "rest_time", "hold_time"):
+            if not getattr(self, name) >= 0:
+                raise SpecError(f"protocol.{name}: must be >= 0, got {getattr(self, name)!r}")
+        if not self.ramp_time > 0:
+            raise SpecError(f"protocol.ramp_time: must be > 0 s, got {self.ramp_time!r}")
+
+    def ramp(self, rating: float) -> Ramp:
+        peak = self.peak if self.peak > 0 else rating
+        return Ramp(peak=peak, ramp_time=self.ramp_time, hold_time=self.hold_time, down=self.down,
+                    rest_time=self.rest_time)
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """Measurement noise: motion-capture markers and pressure sensors (001 eq. 8)."""
+
+    marker: float = quantity("length", ">=0", 0.15e-3, doc="std of each marker coordinate (motion capture)")
+    pressure: float = quantity("pressure", ">=0", 250.0, doc="std of a pressure reading (white)")
+    pressure_offset: float = quantity("pressure", ">=0", 350.0,
+                                      doc="half-width of a per-sweep, per-sensor uniform offset (the mu of eq. 8)")
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (np.isfinite(value) and value >= 0):
+                raise SpecError(f"noise.{f.name}: must be a number >= 0, got {value!r}")
+
+
+NO_NOISE = SensorNoise(0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class SweepSamples:
+    """The readings of one sweep. Arrays are (samples, actuators) or (samples, segments); SI units.
+
+    `sensor` is the input control pressure u of 001; `curvature` the motion-capture curvature
+    kappa (signed on planar segments), `*_true` the noiseless values.
+    """
+
+    time: np.ndarray
+    command: np.ndarray
+    pressure: np.ndarray
+    sensor: np.ndarray
+    curvature: np.ndarray
+    arc_length: np.ndarray
+    bending_plane: np.ndarray
+    curvature_true: np.ndarray
+    arc_length_true: np.ndarray
+    bending_plane_true: np.ndarray
+
+    def equal(self, other: "SweepSamples") -> bool:
+        """Bit for bit equal (NaN-free data: array_equal is exact)."""
+        return all(np.array_equal(getattr(self, f.name), getattr(other, f.name)) for f in dataclasses.fields(self))
+
+
+def sample_steps(ramp: Ramp, timestep: float, samples: int) -> tuple[int, np.ndarray]:
+    """Total steps of the schedule and the step index of each reading.
+
+    Readings are evenly spaced from the start of the ramp to the end of the schedule, each at
+    the nearest step (so the spacing is even to within one step; `SweepSamples.time` is exact).
+    """
+    total = int(round(ramp.duration / timestep))
+    start = int(round(ramp.rest_time / timestep))
+    steps = np.rint(np.linspace(start, total, samples)).astype(np.int64)
+    if np.any(np.diff(steps) <= 0):
+        raise SpecError(f"protocol.samples: {samples} readings do not fit in the {total - start} steps of the "
+                        f"ramp at a {timestep * 1000:g} ms time step; use fewer samples or a longer ramp")
+    return total, steps
+
+
+def run_sweep(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoise = NO_NOISE,
+              rng: np.random.Generator | np.random.SeedSequence | int | None = 0, *,
+              writer: LogWriter | None = None, record_every: int = 0,
+              model: mujoco.MjModel | None = None) -> SweepSamples:
+    """Sweep `protocol.actuator` of each segment in `segments` together; return the readings.
+
+    With a `writer`, the run is logged (see the module docstring) and the Recorder writes every
+    `record_every` steps (0: only the sample instants' /sweep/* topics). Raises
+    SimulationUnstable (naming the time) if the state goes non-finite or MuJoCo warns.
+    """
+    segments = tuple(int(s) for s in segments)
+    for i in segments:
+        if not 0 <= i < spec.n_segments:
+            raise SpecError(f"segments: {spec.name} has segments 0..{spec.n_segments - 1}, got {i}")
+        if protocol.actuator >= spec.segments[i].n_actuators:
+            raise SpecError(f"protocol.actuator: segment {i} of {spec.name} has actuators "
+                            f"0..{spec.segments[i].n_actuators - 1}, got {protocol.actuator}")
+    sim = ArmSim(spec, model)
+    m, d = sim.model, sim.data
+    dt = m.opt.timestep
+    # One ramp per driven segment (ratings may differ between segments).
+    ramps = [protocol.ramp(spec.segments[i].actuator.pressure_rating) for i in segments]
+    total, at = sample_steps(ramps[0], dt, protocol.samples)
+    times = np.arange(total + 1) * dt
+    driven = [sim.actuator_index(i, protocol.actuator) for i in segments]
+    schedule = np.stack([r.commands(times) for r in ramps], axis=1)  # (steps + 1, driven)
+
+    recorder = None
+    if writer is not None:
+        for topic, cls in SAMPLE_TOPICS.items():
+            writer.channel(topic, cls)
+        if record_every > 0:
+            recorder = Recorder(sim, writer, every=record_every)
+
+    n, nu, nseg = protocol.samples, m.nu, spec.n_segments
+    # Plate markers of every segment, read in one gather per sample and fitted in one batch after.
+    markers = np.array([m.site(site_name(i, j)).id for i, seg in enumerate(spec.segments) for j in range(seg.plates)])
+    firsts = np.array([m.site(site_name(i, 0)).id for i in range(nseg)])
+    t_s = np.empty(n)
+    ctrl_s = np.empty((n, nu))
+    act_s = np.empty((n, nu))
+    pos_s = np.empty((n, len(markers), 3))
+    rot_s = np.empty((n, nseg, 9))
+    ctrl = d.ctrl
+    rows = schedule.tolist()
+    j = 0
+    next_sample = at[0]
+    record_steps = set(range(0, total + 1, record_every)) | {total} if recorder is not None else set()
+    for k in range(total + 1):
+        ctrl[driven] = rows[k]  # the command held over the step from time k dt
+        if k in record_steps:
+            # mj_step leaves positions and forces at the state before the step: bring them up to
+            # date so that the record describes the instant it is stamped with. (A forward pass
+            # changes nothing that the next step reads, so the trajectory stays the same.)
+            mujoco.mj_forward(m, d)
+        if recorder is not None:
+            recorder.record(force=(k == total))
+        if k == next_sample:
+            if j % 10 == 0:  # MuJoCo's warning counters keep any trouble in between
+                sim.check_stable()
+            if k not in record_steps:
+                mujoco.mj_kinematics(m, d)
+            t_s[j] = d.time
+            ctrl_s[j] = ctrl
+            act_s[j] = d.act
+            pos_s[j] = d.site_xpos[markers]
+            rot_s[j] = d.site_xmat[firsts]
+            j += 1
+            next_sample = at[j] if j < n else -1
+        if k < total:
+            mujoco.mj_step(m, d)
+    sim.check_stable()
+
+    plates, start = [], 0
+    for i, seg in enumerate(spec.segments):
+        pts = pos_s[:, start:start + seg.plates]
+        start += seg.plates
+        # In the segment's first-plate frame, as ArmSim.plate_positions(frame="segment").
+        plates.append(np.einsum("npk,nkl->npl", pts - pts[:, :1], rot_s[:, i].reshape(n, 3, 3)))
+
+    samples = _measure(spec, t_s, ctrl_s, act_s, plates, noise, rng)
+    if writer is not None:
+        write_samples(writer, samples)
+    return samples
+
+
+def _measure(spec, t_s, ctrl_s, act_s, plates, noise: SensorNoise, rng) -> SweepSamples:
+    """Add sensor noise and fit the segments, true and measured, batched over samples."""
+    gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    # Independent streams, drawn in full whatever the bounds, so that one bound changing does not
+    # shift another's draws.
+    pressure_rng, marker_rng = gen.spawn(2)
+    n, nu = act_s.shape
+    offset = pressure_rng.uniform(-1.0, 1.0, nu) * noise.pressure_offset
+    sensor = act_s + offset + pressure_rng.standard_normal((n, nu)) * noise.pressure
+    true_fit, measured_fit = [], []
+    for i, seg in enumerate(spec.segments):
+        pts = plates[i]
+        jitter = marker_rng.standard_normal(pts.shape) * noise.marker
+        true_fit.append(fit_segment(seg.layout, pts))
+        measured_fit.append(fit_segment(seg.layout, pts + jitter))
+    stack = lambda fits, k: np.stack([f[k] for f in fits], axis=1)  # noqa: E731
+    return SweepSamples(time=t_s, command=ctrl_s, pressure=act_s, sensor=sensor,
+                        curvature=stack(measured_fit, 0), arc_length=stack(measured_fit, 1),
+                        bending_plane=stack(measured_fit, 2), curvature_true=stack(true_fit, 0),
+                        arc_length_true=stack(true_fit, 1), bending_plane_true=stack(true_fit, 2))
+
+
+def fit_segment(layout: str, points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Curvature, arc length and bending plane from plate positions (..., plates, 3) in the
+    segment's first-plate frame: the fit ArmSim.segment_shapes makes, batched."""
+    if layout == "planar":
+        kappa = planar_curvature(points_local)
+        plane = np.zeros_like(kappa)
+    else:
+        kappa, plane = spatial_curvature(points_local)
+    return kappa, arc_length(points_local, np.abs(kappa)), plane
+
+
+def write_samples(writer: LogWriter, s: SweepSamples) -> None:
+    for topic, cls in SAMPLE_TOPICS.items():
+        writer.channel(topic, cls)
+    for j, t in enumerate(s.time):
+        t = float(t)
+        writer.write("/sweep/command", msg.Pressures(time=t, pressure=s.command[j].tolist()), t)
+        writer.write("/sweep/pressure", msg.Pressures(time=t, pressure=s.pressure[j].tolist()), t)
+        writer.write("/sweep/sensor", msg.Pressures(time=t, pressure=s.sensor[j].tolist()), t)
+        writer.write("/sweep/segments", msg.Segments(time=t, curvature=s.curvature_true[j].tolist(),
+                                                     arc_length=s.arc_length_true[j].tolist(),
+                                                     bending_plane=s.bending_plane_true[j].tolist()), t)
+        writer.write("/sweep/mocap", msg.Segments(time=t, curvature=s.curvature[j].tolist(),
+                                                  arc_length=s.arc_length[j].tolist(),
+                                                  bending_plane=s.bending_plane[j].tolist()), t)
+
+
+def samples_from_log(path: str | Path) -> SweepSamples:
+    """The readings of a sweep, read back from its log's /sweep/* topics (bit for bit)."""
+    rows: dict[str, list] = {topic: [] for topic in SAMPLE_TOPICS}
+    for topic, _, m in LogReader(path).messages(topics=list(SAMPLE_TOPICS)):
+        rows[topic].append(m)
+    counts = {len(v) for v in rows.values()}
+    if len(counts) != 1 or 0 in counts:
+        raise LogError(f"{path}: not a complete sweep log (samples per topic: "
+                       f"{ {k: len(v) for k, v in rows.items()} })")
+    p = lambda topic: np.array([list(m.pressure) for m in rows[topic]], dtype=float)  # noqa: E731
+    seg = lambda topic, name: np.array([list(getattr(m, name)) for m in rows[topic]], dtype=float)  # noqa: E731
+    return SweepSamples(time=np.array([m.time for m in rows["/sweep/command"]], dtype=float),
+                        command=p("/sweep/command"), pressure=p("/sweep/pressure"), sensor=p("/sweep/sensor"),
+                        curvature=seg("/sweep/mocap", "curvature"), arc_length=seg("/sweep/mocap", "arc_length"),
+                        bending_plane=seg("/sweep/mocap", "bending_plane"),
+                        curvature_true=seg("/sweep/segments", "curvature"),
+                        arc_length_true=seg("/sweep/segments", "arc_length"),
+                        bending_plane_true=seg("/sweep/segments", "bending_plane"))
+
+
+# --- settling: where ramp rates and holds come from ------------------------------------------
+
+
+@dataclass(frozen=True)
+class StepResponse:
+    """Response of every segment's curvature to a pressure step on one actuator."""
+
+    settle_5: float  # s until every segment stays within 5 % of the swept segment's change
+    settle_2: float  # the same, 2 %
+    overshoot: float  # peak excursion of the swept segment over its final change (1 = none)
+    final: np.ndarray  # final curvature of every segment (1/m)
+
+
+def step_response(spec: ArmSpec, segment: int = 0, actuator: int = 0, pressure: float | None = None,
+                  duration: float = 30.0, every: int = 2) -> StepResponse:
+    """Settle at zero pressure, step the command to `pressure` (default: the rating), watch."""
+    sim = ArmSim(spec)
+    sim.reset(settle=True)
+    before = sim.curvatures()
+    seg = spec.segments[segment]
+    sim.set_pressure(segment, actuator, seg.actuator.pressure_rating if pressure is None else pressure)
+    dt = sim.model.opt.timestep
+    n = int(round(duration / dt / every))
+    t, kappa = np.empty(n), np.empty((n, spec.n_segments))
+    start = sim.time
+    for k in range(n):
+        sim.step(every)
+        t[k], kappa[k] = sim.time - start, sim.curvatures()
+    sim.check_stable()
+    final = kappa[-1]
+    change = abs(final[segment] - before[segment])
+
+    def settle(tol):
+        outside = np.any(np.abs(kappa - final) > tol * change, axis=1)
+        return float(t[np.flatnonzero(outside)[-1]]) if outside.any() else 0.0
+
+    overshoot = float(np.max(np.abs(kappa[:, segment] - before[segment])) / change)
+    return StepResponse(settle(0.05), settle(0.02), overshoot, final)
+
+
+def ramp_tracking_error(spec: ArmSpec, segment: int, ramp_times, actuator: int = 0,
+                        levels: int = 13) -> dict[float, tuple[float, float]]:
+    """How far a ramp's curvature lags the quasi-static curve, for each ramp time.
+
+    The quasi-static curve is the settled curvature at `levels` pressures; each ramp's curvature
+    is compared with it at the ramp's actual pressure. Returns {ramp time: (rms, max)} in 1/m.
+    """
+    sim = ArmSim(spec)
+    rating = spec.segments[segment].actuator.pressure_rating
+    levels_p = np.linspace(0.0, rating, levels)
+    static = []
+    sim.reset(settle=True)
+    for p in levels_p:
+        sim.set_pressure(segment, actuator, p)
+        sim.settle(max_time=120.0, speed=1e-5)
+        static.append(sim.curvatures()[segment])
+    out = {}
+    for ramp_time in ramp_times:
+        protocol = SweepProtocol(actuator=actuator, rest_time=2.0, ramp_time=float(ramp_time), samples=200)
+        s = run_sweep(spec, [segment], protocol, NO_NOISE, 0)
+        index = sim.actuator_index(segment, actuator)
+        err = s.curvature_true[:, segment] - np.interp(s.pressure[:, index], levels_p, static)
+        out[float(ramp_time)] = (float(np.sqrt(np.mean(err ** 2))), float(np.max(np.abs(err))))
+    return out
+
+
+__all__ = ["NO_NOISE", "SAMPLE_TOPICS", "SensorNoise", "SimulationUnstable", "StepResponse", "SweepProtocol",
+           "SweepSamples", "fit_segment", "ramp_tracking_error", "run_sweep", "sample_steps", "samples_from_log",
+           "step_response", "write_samples"]
