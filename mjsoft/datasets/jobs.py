@@ -1,0 +1,163 @@
+"""One sweep of a dataset as a unit of work: its id, its seed, and the function a worker runs.
+
+Every sweep's randomness comes from its own SeedSequence, keyed by (dataset seed, configuration,
+swept segments, split, index) alone, so that splits, --limit, resuming and the backend cannot
+change any sweep's data. The arm spread and the sensor noise draw from two children of it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from mjsoft.logs import LogReader, LogWriter
+from mjsoft.model import arm_mjspec
+from mjsoft.sim import SimulationUnstable
+from mjsoft.spec import ArmSpec, spec_hash
+from mjsoft.sweeps import SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log
+from mjsoft.variation import Variation, randomize
+
+LOGS_DIR = "logs"
+EXCLUDED_DIR = "excluded"
+TMP_DIR = "tmp"
+
+
+def stable_key(text: str) -> int:
+    """A 32-bit integer from a name, the same on every machine and Python (unlike hash())."""
+    return int.from_bytes(hashlib.sha256(text.encode()).digest()[:4], "little")
+
+
+def sweep_seed(seed: int, configuration: str, key: str, split: str, index: int) -> np.random.SeedSequence:
+    return np.random.SeedSequence(seed, spawn_key=(stable_key(configuration), stable_key(key), stable_key(split),
+                                                   index))
+
+
+@dataclass(frozen=True)
+class SweepJob:
+    configuration: int  # index in the task
+    configuration_name: str
+    spec: ArmSpec  # nominal arm (medium applied); each sweep randomizes it
+    segments: tuple[int, ...]
+    key: str
+    split: str
+    index: int
+    seed: int  # dataset seed
+    protocol: SweepProtocol
+    variation: Variation
+    noise: SensorNoise
+    record_every: int  # Recorder interval in steps; 0: none
+
+    @property
+    def id(self) -> str:
+        return f"{self.configuration_name}/{self.key}/{self.split}/{self.index:05d}"
+
+    @property
+    def relpath(self) -> str:
+        return f"{self.id}.mcap"
+
+    def config(self) -> dict:
+        """What the sweep log's metadata records about how it was made."""
+        return {"sweep": self.id, "configuration": self.configuration_name, "segments": list(self.segments),
+                "split": self.split, "index": self.index, "dataset_seed": self.seed,
+                "seed_spawn_key": list(sweep_seed(self.seed, self.configuration_name, self.key, self.split,
+                                                  self.index).spawn_key),
+                "protocol": dataclasses.asdict(self.protocol), "variation": dataclasses.asdict(self.variation),
+                "noise": dataclasses.asdict(self.noise), "record_every_steps": self.record_every,
+                "nominal_spec_hash": spec_hash(self.spec)}
+
+
+@dataclass
+class JobResult:
+    id: str
+    samples: SweepSamples | None  # None: excluded
+    spec_hash: str
+    reason: str = ""  # why it was excluded
+    wall_s: float = 0.0  # simulation wall time (0 when loaded from its log)
+    log_bytes: bytes | None = None  # the log itself, when the worker could not write it in place
+    loaded: bool = False
+
+
+def varied_spec(job: SweepJob) -> tuple[ArmSpec, np.random.SeedSequence]:
+    arm_seq, noise_seq = sweep_seed(job.seed, job.configuration_name, job.key, job.split, job.index).spawn(2)
+    return randomize(job.spec, arm_seq, job.variation), noise_seq
+
+
+def run_job(job: SweepJob, root: str | None) -> JobResult:
+    """Simulate one sweep and log it.
+
+    With a dataset `root`, the log lands in root/logs/ID.mcap (or root/excluded/ID.mcap when the
+    sweep went unstable), through a temporary name unique to this process and an atomic rename.
+    Without one (a remote worker), the log's bytes come back in the result for the caller to write.
+    """
+    start = time.perf_counter()
+    spec, noise_seq = varied_spec(job)
+    mjspec = arm_mjspec(spec)
+    model = mjspec.compile()
+    tmpdir = Path(root) / TMP_DIR if root is not None else Path(tempfile.mkdtemp(prefix="mjsoft-sweep-"))
+    tmpdir.mkdir(parents=True, exist_ok=True)
+    tmp = tmpdir / f"{job.id.replace('/', '__')}.{os.getpid()}.mcap"
+    writer = LogWriter(tmp, spec=spec, mjcf=mjspec.to_xml(), command="dataset", config=job.config(), seed=job.seed)
+    samples, reason = None, ""
+    try:
+        samples = run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(noise_seq),
+                            writer=writer, record_every=job.record_every, model=model)
+    except SimulationUnstable as exc:
+        reason = str(exc)
+    except BaseException:
+        writer.abandon()
+        raise
+    wall = time.perf_counter() - start
+    # An unstable sweep's log is kept (for a look at what went wrong) but never among the data.
+    writer.close(summary={"sweep": job.id, "excluded": bool(reason), "reason": reason})
+    result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason, wall_s=wall)
+    if root is None:
+        result.log_bytes = tmp.read_bytes()
+        tmp.unlink()
+        os.rmdir(tmpdir)
+    else:
+        place_log(tmp, Path(root), job.relpath, excluded=bool(reason))
+    return result
+
+
+def place_log(src: Path, root: Path, relpath: str, excluded: bool) -> Path:
+    final = root / (EXCLUDED_DIR if excluded else LOGS_DIR) / relpath
+    final.parent.mkdir(parents=True, exist_ok=True)
+    os.replace(src, final)
+    return final
+
+
+def write_log_bytes(data: bytes, root: Path, relpath: str, excluded: bool) -> Path:
+    tmpdir = root / TMP_DIR
+    tmpdir.mkdir(parents=True, exist_ok=True)
+    tmp = tmpdir / f"{relpath.replace('/', '__')}.{os.getpid()}.received"
+    with open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+    return place_log(tmp, root, relpath, excluded)
+
+
+def load_job(job: SweepJob, root: str) -> JobResult:
+    """A sweep finished by an earlier run, read back from its log (the source of truth)."""
+    root = Path(root)
+    path = root / LOGS_DIR / job.relpath
+    if path.exists():
+        run = LogReader(path).metadata().get("mjsoft.run", {})
+        return JobResult(id=job.id, samples=samples_from_log(path), spec_hash=run.get("spec_hash", ""), loaded=True)
+    path = root / EXCLUDED_DIR / job.relpath
+    summary = LogReader(path).metadata().get("mjsoft.summary", {})
+    reason = json.loads(summary.get("reason", '"unstable (no reason logged)"'))
+    run = LogReader(path).metadata().get("mjsoft.run", {})
+    return JobResult(id=job.id, samples=None, spec_hash=run.get("spec_hash", ""), reason=reason, loaded=True)
+
+
+def job_done(job: SweepJob, root: Path) -> bool:
+    return (root / LOGS_DIR / job.relpath).exists() or (root / EXCLUDED_DIR / job.relpath).exists()

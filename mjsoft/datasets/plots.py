@@ -1,0 +1,87 @@
+"""Figures of a sweep dataset: u-kappa curves per configuration and swept segment."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from mjsoft.datasets.arrays import read_npz
+from mjsoft.datasets.builder import DatasetError, read_manifest
+from mjsoft.units import PSI
+
+COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+
+
+def plot_sweeps(dataset: str | Path, out: str | Path, split: str = "train", max_curves: int = 50,
+                true: bool = False) -> Path:
+    """One panel per (configuration, segment) with every sweep's kappa(u), and per segment a panel
+    overlaying each configuration's mean curve and +-1 sd band (kappa binned on u)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    dataset, out = Path(dataset), Path(out)
+    manifest = read_manifest(dataset)
+    path = dataset / f"{split}.npz"
+    if not path.exists():
+        raise DatasetError(f"{dataset}: no {split}.npz (is the build finished?)")
+    a = read_npz(path)
+    if a["configuration"].shape[0] == 0:
+        raise DatasetError(f"{path}: no sweeps to plot")
+    u = a["pressure" if true else "u"] / PSI
+    kappa = a["kappa_true" if true else "kappa"]
+    configs = [c["name"] for c in manifest["configurations"]]
+    segments = sorted(set(a["segment"].tolist()))
+    ncols = len(configs) + 1
+    fig, axes = plt.subplots(len(segments), ncols, figsize=(3.2 * ncols, 2.8 * len(segments)), squeeze=False,
+                             sharex=True)
+    for r, seg in enumerate(segments):
+        overlay = axes[r, -1]
+        for c, name in enumerate(configs):
+            ax = axes[r, c]
+            rows = np.flatnonzero((a["configuration"] == c) & (a["segment"] == seg))
+            colour = COLOURS[c % len(COLOURS)]
+            if rows.size == 0:
+                ax.set_axis_off()
+                continue
+            for i in rows[:max_curves]:
+                ax.plot(u[i], kappa[i], color=colour, lw=0.6, alpha=0.35)
+            width = a["width"][rows[0]] * 1000
+            ax.set_title(f"{name}, segment {seg} ({width:g} mm)\n{rows.size} sweeps"
+                         + (f", {min(rows.size, max_curves)} drawn" if rows.size > max_curves else ""), fontsize=8)
+            ax.grid(alpha=0.3)
+            centres, mean, sd = _binned(u[rows], kappa[rows])
+            overlay.plot(centres, mean, color=colour, lw=1.4, label=name)
+            overlay.fill_between(centres, mean - sd, mean + sd, color=colour, alpha=0.2, lw=0)
+        overlay.set_title(f"segment {seg}: mean +- 1 sd", fontsize=8)
+        overlay.grid(alpha=0.3)
+        overlay.legend(fontsize=7)
+        axes[r, 0].set_ylabel("kappa (1/m)" + (" true" if true else ", motion capture"))
+    for ax in axes[-1]:
+        ax.set_xlabel("u (psi)" + (", actual" if true else ", sensor"))
+    medium = ", ".join(sorted({c["medium"] for c in manifest["configurations"]}))
+    fig.suptitle(f"{manifest['task']['name']} ({split}, seed {manifest['seed']}, in {medium})", fontsize=10)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(out.name + ".tmp.png")
+    fig.savefig(tmp, dpi=110)
+    plt.close(fig)
+    tmp.replace(out)
+    return out
+
+
+def _binned(u: np.ndarray, kappa: np.ndarray, bins: int = 30):
+    """Mean and sd of kappa in bins of u over all sweeps (their u grids differ by the noise)."""
+    edges = np.linspace(np.min(u), np.max(u), bins + 1)
+    which = np.clip(np.digitize(u.ravel(), edges) - 1, 0, bins - 1)
+    k = kappa.ravel()
+    centres, mean, sd = [], [], []
+    for b in range(bins):
+        sel = k[which == b]
+        if sel.size:
+            centres.append(0.5 * (edges[b] + edges[b + 1]))
+            mean.append(sel.mean())
+            sd.append(sel.std())
+    return np.array(centres), np.array(mean), np.array(sd)
