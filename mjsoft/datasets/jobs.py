@@ -16,6 +16,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 from mjsoft.logs import LogReader, LogWriter
@@ -106,14 +107,20 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
     tmp = tmpdir / f"{job.id.replace('/', '__')}.{os.getpid()}.mcap"
     writer = LogWriter(tmp, spec=spec, mjcf=mjspec.to_xml(), command="dataset", config=job.config(), seed=job.seed)
     samples, reason = None, ""
+    # MuJoCo's warning text goes into the exclusion reason, not to the terminal and MUJOCO_LOG.TXT.
+    warnings: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(warnings.append)
     try:
         samples = run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(noise_seq),
                             writer=writer, record_every=job.record_every, model=model)
     except SimulationUnstable as exc:
-        reason = str(exc)
+        reason = str(exc) + (f" ({warnings[0]})" if warnings else "")
     except BaseException:
         writer.abandon()
         raise
+    finally:
+        mujoco.set_mju_user_warning(previous)
     wall = time.perf_counter() - start
     # An unstable sweep's log is kept (for a look at what went wrong) but never among the data.
     writer.close(summary={"sweep": job.id, "excluded": bool(reason), "reason": reason})

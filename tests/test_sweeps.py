@@ -1,0 +1,152 @@
+"""Sweep protocol, sampling and noise (mjsoft.sweeps, mjsoft.protocols.Ramp)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mjsoft.actuator import free_strain
+from mjsoft.logs import LogReader, LogWriter
+from mjsoft.model import arm_mjcf
+from mjsoft.protocols import Ramp
+from mjsoft.reference import load_arm
+from mjsoft.sim import SimulationUnstable
+from mjsoft.spec import MEDIA, MediumSpec, SimulationSpec, SpecError, from_table
+from mjsoft.sweeps import NO_NOISE, SensorNoise, SweepProtocol, run_sweep, sample_steps, samples_from_log
+from mjsoft.units import PSI
+
+
+def in_air(name, **changes):
+    return load_arm(name).replace(medium=MediumSpec(kind="air", **MEDIA["air"]), **changes)
+
+
+# --- the schedule ---------------------------------------------------------------------------------
+
+
+def test_ramp_commands_follow_the_piecewise_schedule():
+    ramp = Ramp(peak=10.0, ramp_time=2.0, hold_time=1.0, down=True, rest_time=0.5)
+    t = np.array([0.0, 0.5, 1.0, 2.5, 3.0, 3.5, 4.5, 5.5, 9.0])
+    expected = [0.0, 0.0, 2.5, 10.0, 10.0, 10.0, 5.0, 0.0, 0.0]
+    assert np.allclose(ramp.commands(t), expected, atol=1e-12)
+    assert ramp.command(4.5) == pytest.approx(5.0)
+    assert ramp.duration == pytest.approx(5.5)
+    assert ramp.active == (0.5, 5.5)
+    up_only = Ramp(peak=10.0, ramp_time=2.0, down=False)
+    assert np.allclose(up_only.commands([1.0, 2.0, 7.0]), [5.0, 10.0, 10.0])
+
+
+def test_protocol_reads_from_a_table_with_units_and_names_bad_fields():
+    p = from_table(SweepProtocol, {"ramp_time": "8 s", "peak": "12 psi", "samples": 100, "down": True}, "protocol")
+    assert p.ramp_time == 8.0 and p.samples == 100 and p.down
+    assert p.ramp(1.0).peak == pytest.approx(12 * PSI)
+    assert SweepProtocol().ramp(5.0).peak == 5.0  # peak 0: the actuator's rating
+    with pytest.raises(SpecError, match=r"protocol.samples: expected an integer"):
+        from_table(SweepProtocol, {"samples": 10.5}, "protocol")
+    with pytest.raises(SpecError, match=r"protocol.samples: must be an integer >= 2"):
+        from_table(SweepProtocol, {"samples": 1}, "protocol")
+    with pytest.raises(SpecError, match=r"protocol.ramp_tme: unknown field \(did you mean 'ramp_time'"):
+        from_table(SweepProtocol, {"ramp_tme": 3}, "protocol")
+    with pytest.raises(SpecError, match=r"noise.marker"):
+        from_table(SensorNoise, {"marker": "1 psi"}, "noise")
+
+
+def test_samples_are_evenly_spaced_to_within_a_step_and_refuse_what_does_not_fit():
+    ramp = SweepProtocol(rest_time=1.0, ramp_time=8.0, samples=100).ramp(1.0)
+    total, steps = sample_steps(ramp, 0.008, 100)
+    assert total == 1125 and steps[0] == 125 and steps[-1] == 1125
+    gaps = np.diff(steps)
+    assert gaps.min() >= 10 and gaps.max() <= 11  # 1000 steps / 99 intervals
+    with pytest.raises(SpecError, match="protocol.samples"):
+        sample_steps(SweepProtocol(ramp_time=0.1, samples=100).ramp(1.0), 0.008, 100)
+
+
+# --- physics and sampling of one sweep -------------------------------------------------------------
+
+
+def test_quasistatic_end_of_a_sweep_matches_the_unloaded_closed_form():
+    # One segment without gravity, held at the peak: actuator 0 sits at its free strain f
+    # (F_P + F_E = 0), actuator 1 at rest length, so the plates lie on an arc with
+    # kappa = -f / (w (1 + f/2)) and centre-line length L (1 + f/2).
+    spec = in_air("80", gravity=False)
+    seg = spec.segments[0]
+    s = run_sweep(spec, [0], SweepProtocol(rest_time=0.2, ramp_time=3.0, hold_time=3.0, samples=40), NO_NOISE, 0)
+    p = s.pressure[-1, 0]
+    f = free_strain(p, seg.actuator)
+    assert p == pytest.approx(seg.actuator.pressure_rating, rel=1e-6)  # lag has caught up after the hold
+    assert s.curvature_true[-1, 0] == pytest.approx(-f / (2 * seg.offset * (1 + f / 2)), rel=2e-3)
+    assert s.arc_length_true[-1, 0] == pytest.approx(seg.length * (1 + f / 2), rel=2e-3)
+    # The command is the schedule; on a ramp of rate r the first-order supply lag tau leaves the
+    # actual pressure r * tau behind, plus r * dt / 2 because each step holds the command it starts
+    # with (the command sampled at t is the one held over the coming step).
+    ramp = SweepProtocol(rest_time=0.2, ramp_time=3.0, hold_time=3.0).ramp(seg.actuator.pressure_rating)
+    assert np.allclose(s.command[:, 0], ramp.commands(s.time), rtol=0, atol=1e-6 * p)
+    mid = np.flatnonzero((s.time > 1.5) & (s.time < 3.0))
+    rate = seg.actuator.pressure_rating / 3.0
+    lag = seg.actuator.pressure_lag + spec.simulation.timestep / 2
+    assert np.allclose(s.command[mid, 0] - s.pressure[mid, 0], rate * lag, rtol=0.005)
+
+
+def test_noise_has_the_stated_size():
+    spec = in_air("80-65-50")
+    noise = SensorNoise(marker=0.15e-3, pressure=250.0, pressure_offset=350.0)
+    protocol = SweepProtocol(rest_time=0.5, ramp_time=3.0, samples=100)
+    residual_p, residual_k, offsets = [], [], []
+    for seed in range(4):
+        s = run_sweep(spec, [0], protocol, noise, seed)
+        e = s.sensor - s.pressure
+        offsets.append(e.mean(axis=0))
+        residual_p.append(e - e.mean(axis=0))
+        residual_k.append(s.curvature - s.curvature_true)
+    residual_p, residual_k, offsets = np.concatenate(residual_p), np.concatenate(residual_k), np.array(offsets)
+    assert residual_p.std() == pytest.approx(250.0, rel=0.06)
+    assert np.all(np.abs(offsets) <= 350.0 + 4 * 250.0 / np.sqrt(100))
+    # Least squares on plates at z_j: for a nearly straight segment the fitted curvature is twice the
+    # quadratic coefficient of x(z), whose variance is sigma^2 [(Z^T Z)^-1]_22 with Z = [1, z, z^2].
+    z = np.linspace(0.0, spec.segments[0].length, spec.segments[0].plates)
+    zz = np.stack([np.ones_like(z), z, z * z], axis=1)
+    expected = 2 * 0.15e-3 * np.sqrt(np.linalg.inv(zz.T @ zz)[2, 2])
+    assert residual_k.std(axis=0) == pytest.approx([expected] * 3, rel=0.12)
+    clean = run_sweep(spec, [0], protocol, NO_NOISE, 0)
+    assert np.array_equal(clean.sensor, clean.pressure) and np.array_equal(clean.curvature, clean.curvature_true)
+
+
+def test_same_seed_same_sweep_and_logging_changes_nothing(tmp_path):
+    spec = in_air("80-65-35")
+    protocol = SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=30)
+    a = run_sweep(spec, [0], protocol, SensorNoise(), 7)
+    b = run_sweep(spec, [0], protocol, SensorNoise(), 7)
+    assert a.equal(b)
+    assert not a.equal(run_sweep(spec, [0], protocol, SensorNoise(), 8))
+    path = tmp_path / "sweep.mcap"
+    with LogWriter(path, spec=spec, mjcf=arm_mjcf(spec), command="test", config={}, seed=7) as writer:
+        logged = run_sweep(spec, [0], protocol, SensorNoise(), 7, writer=writer, record_every=25)
+    assert logged.equal(a)  # Recorder and its forward passes do not touch the trajectory
+    assert samples_from_log(path).equal(a)  # the log holds the samples bit for bit
+    states = [m for topic, _, m in LogReader(path).messages(["/mujoco/state"])]
+    assert [m.step for m in states] == list(range(0, 313, 25)) + [312]
+    # The state stream matches the samples' clock: the actual pressure logged at a sample instant.
+    by_time = {round(m.time, 9): m for m in states}
+    for j, t in enumerate(a.time):
+        if round(t, 9) in by_time:
+            assert list(by_time[round(t, 9)].act) == a.pressure[j].tolist()
+
+
+def test_all_segments_together_bend_every_segment():
+    spec = in_air("80-65-50")
+    s = run_sweep(spec, [0, 1, 2], SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=20), NO_NOISE, 0)
+    assert np.all(s.command[-1, [0, 2, 4]] > 0) and np.all(s.command[-1, [1, 3, 5]] == 0)
+    assert np.all(s.curvature_true[-1] > 0.5)
+
+
+def test_an_unstable_sweep_raises():
+    spec = in_air("80-65-50", simulation=SimulationSpec(timestep=0.05, integrator="euler"))
+    with pytest.raises(SimulationUnstable):
+        run_sweep(spec, [0], SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=20), NO_NOISE, 0)
+
+
+def test_bad_segment_or_actuator_is_named():
+    spec = in_air("80-65-50")
+    with pytest.raises(SpecError, match="segments: 80-65-50 has segments 0..2, got 3"):
+        run_sweep(spec, [3], SweepProtocol(), NO_NOISE, 0)
+    with pytest.raises(SpecError, match="protocol.actuator"):
+        run_sweep(spec, [0], SweepProtocol(actuator=2), NO_NOISE, 0)
