@@ -138,7 +138,8 @@ def test_all_segments_together_bend_every_segment():
     assert np.all(s.curvature_true[-1] > 0.5)
 
 
-def test_an_unstable_sweep_raises():
+def test_an_unstable_sweep_raises(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working directory
     spec = in_air("80-65-50", simulation=SimulationSpec(timestep=0.05, integrator="euler"))
     with pytest.raises(SimulationUnstable):
         run_sweep(spec, [0], SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=20), NO_NOISE, 0)

@@ -235,7 +235,8 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
             "stitch": {"train": stitch_count, "pieces": list(task.stitch.pieces)},
             "timings": {"started_utc": started_utc, "finished_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
                         "wall_s": round(wall, 3), "simulated": len(simulated), "loaded": len(results) - len(simulated),
-                        "sweep_cpu_mean_s": round(float(np.mean([r.wall_s for r in simulated])), 5) if simulated else None,
+                        "sweep_wall_mean_s": _mean([r.wall_s for r in simulated]),
+                        "sweep_cpu_mean_s": _mean([r.cpu_s for r in simulated]),
                         "backend": backend if todo else None,
                         "workers": runner.workers if runner is not None else None},
         }
@@ -244,6 +245,10 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
                            loaded=len(results) - len(simulated), excluded=excluded, wall_s=wall)
     finally:
         lock.close()
+
+
+def _mean(values) -> float | None:
+    return round(float(np.mean(values)), 5) if values else None
 
 
 def _progress(total: int, enabled: bool):

@@ -81,7 +81,8 @@ class JobResult:
     samples: SweepSamples | None  # None: excluded
     spec_hash: str
     reason: str = ""  # why it was excluded
-    wall_s: float = 0.0  # simulation wall time (0 when loaded from its log)
+    wall_s: float = 0.0  # wall time of the sweep in its worker (0 when loaded from its log)
+    cpu_s: float = 0.0  # CPU time of the sweep in its worker
     log_bytes: bytes | None = None  # the log itself, when the worker could not write it in place
     loaded: bool = False
 
@@ -98,7 +99,7 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
     sweep went unstable), through a temporary name unique to this process and an atomic rename.
     Without one (a remote worker), the log's bytes come back in the result for the caller to write.
     """
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     spec, noise_seq = varied_spec(job)
     mjspec = arm_mjspec(spec)
     model = mjspec.compile()
@@ -121,10 +122,11 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
         raise
     finally:
         mujoco.set_mju_user_warning(previous)
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     # An unstable sweep's log is kept (for a look at what went wrong) but never among the data.
     writer.close(summary={"sweep": job.id, "excluded": bool(reason), "reason": reason})
-    result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason, wall_s=wall)
+    result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason, wall_s=wall,
+                       cpu_s=cpu)
     if root is None:
         result.log_bytes = tmp.read_bytes()
         tmp.unlink()
