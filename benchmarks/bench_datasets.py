@@ -11,6 +11,7 @@ Target (issue 5): Experiment 1 in 120 s or less on a 2-core machine.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import shutil
 import sys
 import tempfile
@@ -149,12 +150,13 @@ def separability(n: int = 30) -> None:
         for rel in (0.01, 0.02, 0.10):
             variation = Variation(stiffness=rel, area=rel, mass=rel, damping=0.2, lag=0.2, offset=0.0003)
             task = load_task(ROOT / "tasks/experiment1.toml")
+            protocol = dataclasses.replace(task.protocol, ramp_time=ramp)
             x, y, level = [], [], []
             for c, arm in enumerate(ARMS):
                 spec = in_medium(arm, medium)
                 for i in range(n):
                     arm_seq, noise_seq = np.random.SeedSequence(11, spawn_key=(c, i)).spawn(2)
-                    s = run_sweep(randomize(spec, arm_seq, variation), [0], SweepProtocol(ramp_time=ramp),
+                    s = run_sweep(randomize(spec, arm_seq, variation), [0], protocol,
                                   task.noise, np.random.default_rng(noise_seq))
                     x.append(np.concatenate([s.sensor[:, 0] / 6894.757, s.curvature[:, 0]]))
                     y.append(c)

@@ -52,7 +52,7 @@ class SweepProtocol:
 
     actuator: int = dataclasses.field(default=0, metadata={"doc": "actuator driven in each swept segment"})
     peak: float = quantity("pressure", ">=0", 0.0, doc="top of the ramp; 0: the actuator's pressure rating")
-    rest_time: float = quantity("time", ">=0", 1.5, doc="at zero pressure before the ramp (settling from rest)")
+    rest_time: float = quantity("time", ">=0", 1.0, doc="at zero pressure before the ramp (settling from rest)")
     ramp_time: float = quantity("time", ">0", 8.0, doc="0 -> peak (and peak -> 0 when down)")
     hold_time: float = quantity("time", ">=0", 0.0, doc="at the peak")
     down: bool = dataclasses.field(default=False, metadata={"doc": "ramp back down to 0 after the hold"})

@@ -175,8 +175,8 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
     try:
         shutil.rmtree(out / TMP_DIR, ignore_errors=True)  # partial files of an interrupted build
         base = _manifest_base(task, seed, ident, ident_hash, limit)
-        if not (out / MANIFEST).exists():
-            write_json_atomic(out / MANIFEST, {**base, "status": "building"})
+        # Until this build finishes, the folder's arrays (if any) are about to be replaced.
+        write_json_atomic(out / MANIFEST, {**base, "status": "building"})
 
         jobs = make_jobs(task, seed, limit)
         done = [j for j in jobs if job_done(j, out)]
