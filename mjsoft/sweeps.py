@@ -87,7 +87,8 @@ class SensorNoise:
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (np.isfinite(value) and value >= 0):
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (number and np.isfinite(value) and value >= 0):
                 raise SpecError(f"noise.{f.name}: must be a number >= 0, got {value!r}")
 
 

@@ -63,8 +63,10 @@ class LocalBackend:
             return
         import multiprocessing
 
-        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)),
-                                         mp_context=multiprocessing.get_context("fork"),
+        # fork on Linux: workers start at once with everything imported. Elsewhere the platform's
+        # default (spawn), since forking a process with GUI or Objective-C runtimes is unsafe there.
+        context = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else None)
+        self._pool = ProcessPoolExecutor(max_workers=min(self.workers, len(jobs)), mp_context=context,
                                          initializer=_worker_init)
         try:
             # A bounded window of jobs in flight keeps the queue short, so that an interrupt has

@@ -26,7 +26,7 @@ import numpy as np
 
 from mjsoft.datasets.arrays import ARM_FIELDS, SAMPLE_FIELDS, stack_rows, write_npz
 from mjsoft.datasets.backends import LocalBackend, bind, make_backend
-from mjsoft.datasets.jobs import (EXCLUDED_DIR, LOGS_DIR, TMP_DIR, JobResult, SweepJob, job_done, load_job,
+from mjsoft.datasets.jobs import (TMP_DIR, JobResult, SweepJob, job_done, load_job,
                                   run_job, stable_key, write_log_bytes)
 from mjsoft.datasets.stitching import stitch_plan
 from mjsoft.datasets.task import SPLITS, DatasetTask
