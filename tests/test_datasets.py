@@ -291,3 +291,17 @@ def test_plot_sweeps_writes_a_png(smoke, tmp_path, capsys):
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
     assert main(["plot", "sweeps", str(tmp_path)]) == 2  # not a dataset: one-line error
     assert "not a dataset" in capsys.readouterr().err
+
+
+def test_a_sweep_log_is_enough_to_replay_it(smoke, tmp_path):
+    from mjsoft.datasets.jobs import replay_sweep
+    from mjsoft.sweeps import samples_from_log
+
+    out, _ = smoke
+    log = out / "logs/80-50-35/s0/validation/00000.mcap"
+    replayed = replay_sweep(log, log_to=tmp_path / "replay.mcap")
+    assert replayed.equal(samples_from_log(log))
+    topics = ["/mujoco/state", "/segments", "/base/wrench", "/sweep/mocap"]
+    original = [(t, s, m.SerializeToString()) for t, s, m in LogReader(log).messages(topics)]
+    again = [(t, s, m.SerializeToString()) for t, s, m in LogReader(tmp_path / "replay.mcap").messages(topics)]
+    assert original == again and len(original) > 40  # 7 records x 3 topics + 20 samples

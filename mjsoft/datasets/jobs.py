@@ -13,6 +13,7 @@ import json
 import os
 import tempfile
 import time
+import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,7 +23,7 @@ import numpy as np
 from mjsoft.logs import LogReader, LogWriter
 from mjsoft.model import arm_mjspec
 from mjsoft.sim import SimulationUnstable
-from mjsoft.spec import ArmSpec, spec_hash
+from mjsoft.spec import ArmSpec, spec_from_dict, spec_hash
 from mjsoft.sweeps import SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log
 from mjsoft.variation import Variation, randomize
 
@@ -170,3 +171,33 @@ def load_job(job: SweepJob, root: str) -> JobResult:
 
 def job_done(job: SweepJob, root: Path) -> bool:
     return (root / LOGS_DIR / job.relpath).exists() or (root / EXCLUDED_DIR / job.relpath).exists()
+
+
+def replay_sweep(path: str | Path, log_to: str | Path | None = None) -> SweepSamples:
+    """Simulate a dataset sweep again from its log alone (attached spec, metadata) and return its samples.
+
+    The spec attached to the log is the sweep's randomized arm; the metadata holds the protocol,
+    the noise bounds and the seed's spawn key, from which the noise draws are made again. Equal
+    samples (and, with `log_to`, an equal state stream) show that the log is enough to replay it.
+    """
+    reader = LogReader(path)
+    spec = spec_from_dict(tomllib.loads(reader.attachment("spec.toml").decode()))
+    config = json.loads(reader.metadata()["mjsoft.run"]["config"])
+    seq = np.random.SeedSequence(config["dataset_seed"], spawn_key=tuple(config["seed_spawn_key"]))
+    _, noise_seq = seq.spawn(2)
+    protocol = SweepProtocol(**config["protocol"])
+    noise = SensorNoise(**config["noise"])
+    writer = None
+    if log_to is not None:
+        writer = LogWriter(log_to, spec=spec, mjcf=arm_mjspec(spec).to_xml(), command="replay", config=config,
+                           seed=config["dataset_seed"])
+    try:
+        samples = run_sweep(spec, config["segments"], protocol, noise, np.random.default_rng(noise_seq),
+                            writer=writer, record_every=config["record_every_steps"])
+    except BaseException:
+        if writer is not None:
+            writer.abandon()
+        raise
+    if writer is not None:
+        writer.close()
+    return samples
