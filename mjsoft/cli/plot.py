@@ -14,8 +14,9 @@ def register(sub) -> None:
     s = kinds.add_parser("sweeps", help="u-kappa curves of a sweep dataset, per configuration and segment",
                          description="One panel per (configuration, swept segment): the measured "
                                      "curvature kappa against the sensor-read pressure u of every sweep "
-                                     "(or of the first --max), and a last column overlaying the mean curve "
-                                     "of each configuration with its spread, segment by segment.")
+                                     "(or of the first --max), and a last column with each configuration's "
+                                     "mean curve less the mean over configurations, with its sweep-to-"
+                                     "sweep spread, segment by segment.")
     s.add_argument("dataset", type=Path, metavar="DATASET", help="dataset folder (made by mjsoft dataset)")
     s.add_argument("--split", choices=("train", "validation", "train_stitched"), default="train",
                    help="which array file (default: train)")

@@ -16,7 +16,7 @@ COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e
 def plot_sweeps(dataset: str | Path, out: str | Path, split: str = "train", max_curves: int = 50,
                 true: bool = False) -> Path:
     """One panel per (configuration, segment) with every sweep's kappa(u), and per segment a panel
-    overlaying each configuration's mean curve and +-1 sd band (kappa binned on u)."""
+    with each configuration's mean curve less the mean over configurations, +-1 sd (binned on u)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -37,8 +37,10 @@ def plot_sweeps(dataset: str | Path, out: str | Path, split: str = "train", max_
     ncols = len(configs) + 1
     fig, axes = plt.subplots(len(segments), ncols, figsize=(3.2 * ncols, 2.8 * len(segments)), squeeze=False,
                              sharex=True)
+    edges = np.linspace(np.min(u), np.max(u), 31)
     for r, seg in enumerate(segments):
         overlay = axes[r, -1]
+        binned = {}
         for c, name in enumerate(configs):
             ax = axes[r, c]
             rows = np.flatnonzero((a["configuration"] == c) & (a["segment"] == seg))
@@ -52,12 +54,19 @@ def plot_sweeps(dataset: str | Path, out: str | Path, split: str = "train", max_
             ax.set_title(f"{name}, segment {seg} ({width:g} mm)\n{rows.size} sweeps"
                          + (f", {min(rows.size, max_curves)} drawn" if rows.size > max_curves else ""), fontsize=8)
             ax.grid(alpha=0.3)
-            centres, mean, sd = _binned(u[rows], kappa[rows])
-            overlay.plot(centres, mean, color=colour, lw=1.4, label=name)
-            overlay.fill_between(centres, mean - sd, mean + sd, color=colour, alpha=0.2, lw=0)
-        overlay.set_title(f"segment {seg}: mean +- 1 sd", fontsize=8)
+            binned[c] = _binned(u[rows], kappa[rows], edges)
+        # Differences between configurations are small against the curves' range: show each
+        # configuration's mean curve less the mean over configurations, with its sweep spread.
+        if binned:
+            common = np.nanmean([b[1] for b in binned.values()], axis=0)
+            for c, (centres, mean, sd) in binned.items():
+                colour = COLOURS[c % len(COLOURS)]
+                overlay.plot(centres, mean - common, color=colour, lw=1.4, label=configs[c])
+                overlay.fill_between(centres, mean - common - sd, mean - common + sd, color=colour, alpha=0.2, lw=0)
+        overlay.set_title(f"segment {seg}: mean less the mean of all, +-1 sd", fontsize=8)
         overlay.grid(alpha=0.3)
         overlay.legend(fontsize=7)
+        overlay.set_ylabel("kappa difference (1/m)", fontsize=8)
         axes[r, 0].set_ylabel("kappa (1/m)" + (" true" if true else ", motion capture"))
     for ax in axes[-1]:
         ax.set_xlabel("u (psi)" + (", actual" if true else ", sensor"))
@@ -72,16 +81,15 @@ def plot_sweeps(dataset: str | Path, out: str | Path, split: str = "train", max_
     return out
 
 
-def _binned(u: np.ndarray, kappa: np.ndarray, bins: int = 30):
-    """Mean and sd of kappa in bins of u over all sweeps (their u grids differ by the noise)."""
-    edges = np.linspace(np.min(u), np.max(u), bins + 1)
+def _binned(u: np.ndarray, kappa: np.ndarray, edges: np.ndarray):
+    """Mean and sd of kappa in bins of u over all sweeps (their u grids differ by the noise); NaN
+    where a bin is empty, so that configurations share the bins."""
+    bins = len(edges) - 1
     which = np.clip(np.digitize(u.ravel(), edges) - 1, 0, bins - 1)
     k = kappa.ravel()
-    centres, mean, sd = [], [], []
+    mean, sd = np.full(bins, np.nan), np.full(bins, np.nan)
     for b in range(bins):
         sel = k[which == b]
         if sel.size:
-            centres.append(0.5 * (edges[b] + edges[b + 1]))
-            mean.append(sel.mean())
-            sd.append(sel.std())
-    return np.array(centres), np.array(mean), np.array(sd)
+            mean[b], sd[b] = sel.mean(), sel.std()
+    return 0.5 * (edges[1:] + edges[:-1]), mean, sd
