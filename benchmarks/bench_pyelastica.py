@@ -1,7 +1,7 @@
-"""The same base-segment sweep in PyElastica (a Cosserat rod) and in mjsoft: wall time and final curvature.
+"""The same base-segment sweep in PyElastica (a Cosserat rod) and in mjsoft: run time and final curvature.
 
     pip install 'mjsoft[bench]'          # pyelastica (and numba); benchmark only
-    python benchmarks/bench_pyelastica.py [--hold 10] [--dt 7e-5]
+    python benchmarks/bench_pyelastica.py [--hold 10]
 
 The arm is 80-65-50 in air, hung from its mount pointing down. The rod has the arm's length
 (three 240 mm segments and two 8 mm spacers), its taper (each segment's bending stiffness
@@ -28,9 +28,10 @@ kappa = -f / (w (1 + f/2)) (f the actuator's free strain); (2) the sweep (rest 1
 (mjsoft.curvature.planar_curvature on the six plate positions); (3) the statics at 12 psi a third
 way, by minimizing the potential energy of a finely discretized planar arm. mjsoft has only its
 internal damping in air; the rod gets PyElastica's analytical linear damper, so their transients
-differ and the hold lets both settle before the final curvature is compared. The rod's step is
-the largest that stays finite (100 us diverges); its 8 mm elements are the coarsest that give
-each spacer an element of its own.
+differ and the hold lets both settle before the final curvature is compared. Two rods are timed:
+one with stiff shear and spacers at the largest step that stays finite, and the fastest setting
+found that still matches (softer shear and spacers allow a longer step). Their 8 mm elements are
+the coarsest that give each spacer an element of its own and put a node on every plate.
 
 Target (issue 5): mjsoft at least 100 times faster at comparable accuracy.
 """
@@ -61,13 +62,14 @@ from mjsoft.units import PSI  # noqa: E402
 def mjsoft_sweep(spec, protocol, repeats: int = 5):
     best = np.inf
     for _ in range(repeats):
-        t = time.perf_counter()
+        t = time.process_time()
         s = run_sweep(spec, [0], protocol, NO_NOISE, 0)
-        best = min(best, time.perf_counter() - t)
+        best = min(best, time.process_time() - t)
     return s, best
 
 
-def elastica_sweep(spec, protocol, element: float, dt: float, damping: float, gravity: bool = True):
+def elastica_sweep(spec, protocol, element: float, dt: float, damping: float, gravity: bool = True,
+                   shear: float = 20.0, rigid: float = 10.0):
     import elastica as ea
     import numba
 
@@ -102,7 +104,7 @@ def elastica_sweep(spec, protocol, element: float, dt: float, damping: float, gr
     for e, (kind, i) in enumerate(kinds):
         seg = spec.segments[i]
         k, o = seg.actuator.passive_stiffness, seg.offset
-        factor = 1.0 if kind == "segment" else 10.0  # spacers and the mount: stiff
+        factor = 1.0 if kind == "segment" else rigid  # spacers and the mount: stiff
         ea_axial[e], ei_elem[e], offsets[e] = factor * 2 * k, factor * 2 * k * o * o, o
 
     # Node masses from mjsoft's layout: lumps where they sit, tubes spread over their segment.
@@ -130,7 +132,7 @@ def elastica_sweep(spec, protocol, element: float, dt: float, damping: float, gr
                                       0.01, 1000.0, youngs_modulus=1e5, shear_modulus=1e5)
     rod.mass[:] = node_mass
     rod.shear_matrix[:] = 0.0
-    rod.shear_matrix[0, 0], rod.shear_matrix[1, 1], rod.shear_matrix[2, 2] = 20 * ea_axial, 20 * ea_axial, ea_axial
+    rod.shear_matrix[0, 0], rod.shear_matrix[1, 1], rod.shear_matrix[2, 2] = shear * ea_axial, shear * ea_axial, ea_axial
     # A bending cell (voronoi) straddles two elements: its compliance is the mean of theirs.
     ei_vor = 2.0 / (1.0 / ei_elem[1:] + 1.0 / ei_elem[:-1])
     rod.bend_matrix[:] = 0.0
@@ -233,9 +235,11 @@ def elastica_sweep(spec, protocol, element: float, dt: float, damping: float, gr
     sim.dampen(rod).using(ea.AnalyticalLinearDamper, uniform_damping_constant=damping, time_step=dt)
     sim.finalize()
     steps = int(round(ramp.duration / dt))
-    t = time.perf_counter()
+    # CPU time of this process (both simulators run on one thread): less at the mercy of other
+    # load on the machine than wall time.
+    t = time.process_time()
     ea.integrate(ea.PositionVerlet(), sim, ramp.duration, steps, progress_bar=False)
-    wall = time.perf_counter() - t
+    wall = time.process_time() - t
     pts = rod.position_collection[:, plate_nodes].T - rod.position_collection[:, plate_nodes[0]]
     local = pts * np.array([1.0, -1.0, -1.0])  # world -> arm frame (turned by pi about x)
     finite = bool(np.all(np.isfinite(rod.position_collection)))
@@ -315,7 +319,6 @@ def main() -> None:
     p.add_argument("--hold", type=float, default=10.0, help="hold at 12 psi before the final reading, s")
     p.add_argument("--element", type=float, default=0.008, help="rod element length, m (default: 8 mm, the "
                    "coarsest that gives the 8 mm spacers an element of their own)")
-    p.add_argument("--dt", type=float, default=7e-5, help="rod time step, s (default: 70 us; 100 us diverges)")
     p.add_argument("--damping", type=float, default=10.0,
                    help="rod damping constant, 1/s (default: 10, so that the rod settles in the hold)")
     args = p.parse_args()
@@ -327,7 +330,7 @@ def main() -> None:
     closed = -f / (2 * seg.offset * (1 + f / 2))
     held = SweepProtocol(rest_time=0.2, ramp_time=1.0, hold_time=3.0, samples=10)
     mj_unloaded = float(run_sweep(single, [0], held, NO_NOISE, 0).curvature_true[-1, 0])
-    rod_unloaded = elastica_sweep(single, held, args.element, args.dt, args.damping, gravity=False)[0]
+    rod_unloaded = elastica_sweep(single, held, args.element, 7e-5, args.damping, gravity=False)[0]
     print(f"unloaded 80 mm segment at 12 psi, no gravity: closed form {closed:.4f}, mjsoft {mj_unloaded:.4f}, "
           f"PyElastica {rod_unloaded:.4f} 1/m")
 
@@ -339,12 +342,16 @@ def main() -> None:
     duration = protocol.ramp(1.0).duration
     print(f"sweep: 80-65-50 in air, base segment; rest 1 s, ramp {args.ramp:g} s to "
           f"{spec.segments[0].actuator.pressure_rating / PSI:g} psi, hold {args.hold:g} s ({duration:g} s simulated)")
-    print(f"  mjsoft:     {mj_wall * 1000:9.1f} ms wall (best of 5), final base curvature {mj_kappa:.4f} 1/m "
+    print(f"  mjsoft:     {mj_wall * 1000:9.1f} ms CPU (best of 5), final base curvature {mj_kappa:.4f} 1/m "
           f"(dt {spec.simulation.timestep * 1000:g} ms, Euler, {sum(sg.plates for sg in spec.segments)} plates)")
-    for element, dt in [(args.element, args.dt)]:
-        kappa, wall, steps = elastica_sweep(spec, protocol, element, dt, args.damping)
-        print(f"  PyElastica: {wall * 1000:9.1f} ms wall, final base curvature {kappa:.4f} 1/m "
-              f"({int(round(spec.rest_length / element)) + 1} elements, dt {dt * 1e6:g} us, {steps} steps)")
+    # Two rods: shear 20 EA and spacers 10x stiff (close to mjsoft's rigid plates and spacers) at
+    # the largest step that stays finite (100 us diverges), and the fastest found that still
+    # matches: shear 4 EA, spacers 3x, 200 us (300 us diverges).
+    for label, shear, rigid, dt in (("stiff shear", 20.0, 10.0, 7e-5), ("fastest", 4.0, 3.0, 2e-4)):
+        kappa, wall, steps = elastica_sweep(spec, protocol, args.element, dt, args.damping, shear=shear, rigid=rigid)
+        print(f"  PyElastica ({label}: shear {shear:g} EA, spacers {rigid:g}x, dt {dt * 1e6:g} us, "
+              f"{int(round(spec.rest_length / args.element)) + 1} elements, {steps} steps): {wall * 1000:9.1f} ms CPU, "
+              f"final base curvature {kappa:.4f} 1/m")
         print(f"  -> mjsoft {wall / mj_wall:.0f}x faster (target >= 100x); curvature difference "
               f"{kappa - mj_kappa:+.4f} 1/m ({(kappa - mj_kappa) / mj_kappa * 100:+.2f} %)")
 
