@@ -305,3 +305,16 @@ def test_a_sweep_log_is_enough_to_replay_it(smoke, tmp_path):
     original = [(t, s, m.SerializeToString()) for t, s, m in LogReader(log).messages(topics)]
     again = [(t, s, m.SerializeToString()) for t, s, m in LogReader(tmp_path / "replay.mcap").messages(topics)]
     assert original == again and len(original) > 40  # 7 records x 3 topics + 20 samples
+
+
+def test_all_segments_swept_together_give_one_row_per_segment(tmp_path):
+    data = {"name": "together", "medium": "air", "split": {"train": 1, "validation": 1},
+            "configurations": [{"arm": "80-65-50", "segments": "all"}],
+            "protocol": {"rest_time": "0.5 s", "ramp_time": "2 s", "samples": 20}}
+    report = build_dataset(task_from_dict(data), tmp_path / "ds", progress=False, echo=lambda s: None)
+    train = read_npz(tmp_path / "ds/train.npz")
+    assert train["segment"].tolist() == [0, 1, 2] and len(set(train["id"].tolist())) == 1
+    assert train["width"].tolist() == [0.08, 0.065, 0.05]
+    assert np.all(train["command"][:, -1] > 0) and np.all(train["kappa_true"][:, -1] > 0.5)
+    assert [c["segment"] for c in report.manifest["load_cases"]] == [0, 1, 2]
+    assert np.array_equal(train["kappa_arm"][0], train["kappa_arm"][2])  # one sweep, the same arm

@@ -275,6 +275,9 @@ def _manifest_base(task: DatasetTask, seed: int, ident: dict, ident_hash: str, l
         "task": {"name": task.name, "source": task.source, "description": task.description},
         "versions": versions(), "configurations": configurations, "load_cases": load_cases(task),
         "split": dict(task.split), "samples_per_sweep": p.samples,
+        "seeds": "each sweep: numpy SeedSequence(seed, spawn_key=(k(configuration), k(swept segments key), "
+                 "k(split), index)), k = first 4 bytes of SHA-256 (little endian); child 0 randomizes the arm "
+                 "(mjsoft.variation.randomize), child 1 draws the sensor noise",
         "max_segments": max(c.spec.n_segments for c in task.configurations),
     }
 
