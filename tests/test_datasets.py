@@ -318,3 +318,19 @@ def test_all_segments_swept_together_give_one_row_per_segment(tmp_path):
     assert np.all(train["command"][:, -1] > 0) and np.all(train["kappa_true"][:, -1] > 0.5)
     assert [c["segment"] for c in report.manifest["load_cases"]] == [0, 1, 2]
     assert np.array_equal(train["kappa_arm"][0], train["kappa_arm"][2])  # one sweep, the same arm
+
+
+def test_a_damaged_log_is_named_not_a_traceback(smoke, tmp_path, capsys):
+    import shutil
+
+    out, _ = smoke
+    copy = tmp_path / "copy"
+    shutil.copytree(out, copy)
+    log = copy / "logs/80-65-50/s0/train/00001.mcap"
+    log.write_bytes(log.read_bytes()[:5000])
+    assert main(["dataset", str(TASKS / "smoke.toml"), "--out", str(copy), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    last = err.strip().splitlines()[-1]  # after the "resuming" note: the one-line error
+    assert last.startswith("mjsoft dataset: error: ") and "80-65-50/s0/train/00001.mcap: unreadable sweep log" in last
+    (tmp_path / "afile").write_text("x")
+    assert main(["dataset", str(TASKS / "smoke.toml"), "--out", str(tmp_path / "afile"), "--no-progress"]) == 2

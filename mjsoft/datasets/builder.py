@@ -88,6 +88,8 @@ def read_manifest(out: str | Path) -> dict:
 
 def _claim(out: Path, ident: dict, ident_hash: str):
     """Lock the folder and check it is empty or holds this same dataset."""
+    if out.exists() and not out.is_dir():
+        raise DatasetError(f"--out {out}: is a file, not a folder")
     out.mkdir(parents=True, exist_ok=True)
     lock = open(out / LOCK, "a+")
     try:

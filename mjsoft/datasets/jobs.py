@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from mjsoft.logs import LogReader, LogWriter
+from mjsoft.logs.reader import LogError
 from mjsoft.model import arm_mjspec
 from mjsoft.sim import SimulationUnstable
 from mjsoft.spec import ArmSpec, spec_from_dict, spec_hash
@@ -157,7 +158,16 @@ def write_log_bytes(data: bytes, root: Path, relpath: str, excluded: bool) -> Pa
 
 def load_job(job: SweepJob, root: str) -> JobResult:
     """A sweep finished by an earlier run, read back from its log (the source of truth)."""
-    root = Path(root)
+    try:
+        return _load_job(job, Path(root))
+    except LogError:
+        raise
+    except Exception as exc:  # a log damaged after it was written (they are only ever renamed complete)
+        raise LogError(f"{root}/{LOGS_DIR}/{job.relpath}: unreadable sweep log ({type(exc).__name__}: {exc}); "
+                       f"delete it and build again to simulate that sweep anew") from None
+
+
+def _load_job(job: SweepJob, root: Path) -> JobResult:
     path = root / LOGS_DIR / job.relpath
     if path.exists():
         run = LogReader(path).metadata().get("mjsoft.run", {})
