@@ -189,9 +189,17 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
         bar = _progress(len(jobs), progress)
         excluded = []
 
+        by_id = {j.id: j for j in jobs}
+        cases = load_cases(task)
+        max_segments = max(c.spec.n_segments for c in task.configurations)
+
         def take(result: JobResult):
+            # Keep only the rows that go into the arrays: a tenth of the sweep's samples.
+            if result.samples is not None:
+                result.rows = _rows(task, by_id[result.id], result, cases, max_segments)
+                result.samples = None
             results[result.id] = result
-            if result.samples is None:
+            if result.rows is None:
                 excluded.append({"id": result.id, "reason": result.reason})
                 if not result.loaded:
                     bar.write(f"excluded {result.id}: {result.reason}")
@@ -319,14 +327,14 @@ def _write_arrays(task, jobs, results, out: Path, seed: int, stitch_count: int):
     by_split = {split: [] for split in SPLITS}
     for job in jobs:
         result = results[job.id]
-        if result.samples is not None:
-            by_split[job.split].extend(_rows(task, job, result, cases, max_segments))
+        if result.rows is not None:
+            by_split[job.split].extend(result.rows)
     for split in SPLITS:
         arrays = stack_rows(by_split[split], samples, max_segments)
         files[split] = _write(out, f"{split}.npz", arrays)
         split_jobs = [j for j in jobs if j.split == split]
-        counts[split] = {"sweeps": sum(1 for j in split_jobs if results[j.id].samples is not None),
-                         "excluded": sum(1 for j in split_jobs if results[j.id].samples is None),
+        counts[split] = {"sweeps": sum(1 for j in split_jobs if results[j.id].rows is not None),
+                         "excluded": sum(1 for j in split_jobs if results[j.id].rows is None),
                          "rows": len(by_split[split]), "points": len(by_split[split]) * samples}
     stitched_path = out / "train_stitched.npz"
     if stitch_count > 0:

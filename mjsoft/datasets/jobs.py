@@ -87,6 +87,7 @@ class JobResult:
     cpu_s: float = 0.0  # CPU time of the sweep in its worker
     log_bytes: bytes | None = None  # the log itself, when the worker could not write it in place
     loaded: bool = False
+    rows: list | None = None  # the array rows made from the samples (filled in by the builder)
 
 
 def varied_spec(job: SweepJob) -> tuple[ArmSpec, np.random.SeedSequence]:
