@@ -169,6 +169,9 @@ def _set_options(m: mujoco.MjSpec, spec: ArmSpec) -> None:
     opt.wind = list(spec.medium.current)
     # The arm never touches itself; a task that adds objects turns contact back on.
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
+    # A diverging run keeps its non-finite state (and its time) for ArmSim.check_stable to report,
+    # instead of MuJoCo silently restarting it from qpos0.
+    opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     # nv stays small (tens of dofs): the dense path is the faster one and keeps results identical
     # whatever the machine picks for "auto".
     opt.jacobian = mujoco.mjtJacobian.mjJAC_DENSE

@@ -2,7 +2,7 @@
   <compiler angle="radian"/>
 
   <option timestep="0.008" gravity="0 0 -9.80665" density="1000" viscosity="0.0009" jacobian="dense">
-    <flag contact="disable"/>
+    <flag contact="disable" autoreset="disable"/>
   </option>
 
   <worldbody>

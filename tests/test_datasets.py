@@ -211,17 +211,20 @@ def test_stitched_training_file_is_made_from_training_rows(smoke):
 
 
 def test_unstable_sweeps_are_excluded_reported_and_not_redone(tmp_path, capsys):
-    # A single segment at a 35 ms Euler step with a wide stiffness and mass spread: some sweeps blow up.
-    spec = load_arm("80").replace(simulation=SimulationSpec(timestep=0.035, integrator="euler"))
-    save_spec(spec, tmp_path / "wobbly.toml")
-    task = write_task(tmp_path / "wobbly-task.toml", train=5, validation=1, configs=("wobbly.toml",),
-                      extra="[variation]\nstiffness = 0.5\nmass = 0.5\ndamping = 0.5")
+    # One configuration is the plain 80 mm segment; the other is the same segment at a 0.12 s Euler
+    # step, beyond its stability limit (about 60-90 ms): every sweep of it blows up.
+    spec = load_arm("80")
+    save_spec(spec, tmp_path / "steady.toml")
+    save_spec(spec.replace(name="80-wobbly", simulation=SimulationSpec(timestep=0.12, integrator="euler")),
+              tmp_path / "wobbly.toml")
+    task = write_task(tmp_path / "wobbly-task.toml", train=2, validation=1, ramp="6 s",
+                      configs=("steady.toml", "wobbly.toml"))
     out = tmp_path / "ds"
     assert main(["dataset", str(task), "--out", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out
     m = json.loads((out / "manifest.json").read_text())
     excluded = [e["id"] for e in m["excluded"]]
-    assert 0 < len(excluded) < 6, excluded
+    assert len(excluded) == 3 and all("wobbly" in sweep for sweep in excluded), excluded
     for sweep in excluded:
         assert f"excluded {sweep}: " in printed and "MuJoCo warning" in printed
         assert (out / "excluded" / f"{sweep}.mcap").exists() and not (out / "logs" / f"{sweep}.mcap").exists()
