@@ -135,18 +135,26 @@ class ArmSim:
         raise SettleTimeout(f"arm still moving faster than {speed:g} after {max_time:g} s of settling")
 
     def run(self, duration: float) -> None:
-        """Advance by `duration` seconds and check the result is still physical."""
-        self.step(max(1, int(round(duration / self.model.opt.timestep))))
-        self.check_stable()
+        """Advance by `duration` seconds, checking every quarter second that it is still physical."""
+        dt = self.model.opt.timestep
+        steps = max(1, int(round(duration / dt)))
+        chunk = max(1, int(round(0.25 / dt)))
+        while steps > 0:
+            n = min(chunk, steps)
+            start = self.time
+            self.step(n)
+            self.check_stable(since=start)
+            steps -= n
 
-    def check_stable(self) -> None:
+    def check_stable(self, since: float | None = None) -> None:
+        """Raise SimulationUnstable if the state is non-finite or MuJoCo warned of a bad state."""
         d = self.data
-        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
-            raise SimulationUnstable(f"state went non-finite at t = {d.time:.4f} s")
+        when = f"between t = {since:.3f} and {d.time:.3f} s" if since is not None else f"by t = {d.time:.3f} s"
         for w in _FATAL_WARNINGS:
             if d.warning[w].number > 0:
-                raise SimulationUnstable(f"MuJoCo warning {w.name} at t = {d.time:.4f} s "
-                                         f"(first at step info {d.warning[w].lastinfo})")
+                raise SimulationUnstable(f"MuJoCo warning {w.name} {when} (at dof {d.warning[w].lastinfo})")
+        if not (np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel))):
+            raise SimulationUnstable(f"state went non-finite {when}")
 
     # --- readings ---------------------------------------------------------------------------
 
