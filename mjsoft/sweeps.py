@@ -12,11 +12,13 @@ plane and the same fitted from plate markers with motion-capture noise added.
 and the noiseless actual pressure are kept beside it.
 
 What a sweep log holds (when a LogWriter is given):
-    /mujoco/state, /actuators/*, /segments, /base/wrench, /tip/pose
-        the Recorder's streams every `record_every` steps (and at the last step)
+    /mujoco/state, /mujoco/keyframe   the Recorder's state stream: every step (re-simulation)
+    /actuators/*, /segments, /base/wrench, /tip/pose, /tf, /scene/*
+                                      the Recorder's display channels, at `display_rate` Hz
     /sweep/command, /sweep/pressure, /sweep/sensor    (Pressures) at each sample instant
     /sweep/segments (true), /sweep/mocap (measured)   (Segments) at each sample instant
-The /sweep/* topics are exactly the sample arrays: `samples_from_log` reads them back bit for bit.
+The /sweep/* topics are exactly the sample arrays: `samples_from_log` reads them back bit for
+bit, and `samples_from_states` makes them again from the logged state stream alone.
 """
 
 from __future__ import annotations
@@ -28,11 +30,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjsoft.curvature import arc_length, planar_curvature, spatial_curvature
-from mjsoft.logs import LogReader, LogWriter, Recorder
+from mjsoft.curvature import segment_shapes
+from mjsoft.logs import DISPLAY_RATE, LogReader, LogWriter, Recorder
 from mjsoft.logs import messages as msg
 from mjsoft.logs.reader import LogError
-from mjsoft.model import site_name
 from mjsoft.protocols import Ramp
 from mjsoft.sim import ArmSim, SimulationUnstable
 from mjsoft.spec import ArmSpec, SpecError, quantity
@@ -44,6 +45,7 @@ SAMPLE_TOPICS = {
     "/sweep/segments": msg.Segments,
     "/sweep/mocap": msg.Segments,
 }
+CHECK_INTERVAL = 0.25  # s of simulated time between stability checks (as ArmSim.run)
 
 
 @dataclass(frozen=True)
@@ -134,16 +136,16 @@ def sample_steps(ramp: Ramp, timestep: float, samples: int) -> tuple[int, np.nda
     return total, steps
 
 
-def run_sweep(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoise = NO_NOISE,
-              rng: np.random.Generator | np.random.SeedSequence | int | None = 0, *,
-              writer: LogWriter | None = None, record_every: int = 0,
-              model: mujoco.MjModel | None = None) -> SweepSamples:
-    """Sweep `protocol.actuator` of each segment in `segments` together; return the readings.
+@dataclass(frozen=True)
+class _Schedule:
+    """What a sweep commands at every step, and which steps it samples."""
 
-    With a `writer`, the run is logged (see the module docstring) and the Recorder writes every
-    `record_every` steps (0: only the sample instants' /sweep/* topics). Raises
-    SimulationUnstable (naming the time) if the state goes non-finite or MuJoCo warns.
-    """
+    driven: list[int]  # model actuator index of each driven actuator
+    commands: np.ndarray  # (steps + 1, driven): the command held over the step from time k dt
+    sample_at: np.ndarray  # step index of each reading
+
+
+def _schedule(spec: ArmSpec, sim: ArmSim, segments, protocol: SweepProtocol) -> _Schedule:
     segments = tuple(int(s) for s in segments)
     for i in segments:
         if not 0 <= i < spec.n_segments:
@@ -151,106 +153,127 @@ def run_sweep(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoi
         if protocol.actuator >= spec.segments[i].n_actuators:
             raise SpecError(f"protocol.actuator: segment {i} of {spec.name} has actuators "
                             f"0..{spec.segments[i].n_actuators - 1}, got {protocol.actuator}")
-    sim = ArmSim(spec, model)
-    m, d = sim.model, sim.data
-    dt = m.opt.timestep
+    dt = sim.model.opt.timestep
     # One ramp per driven segment (ratings may differ between segments).
     ramps = [protocol.ramp(spec.segments[i].actuator.pressure_rating) for i in segments]
     total, at = sample_steps(ramps[0], dt, protocol.samples)
     times = np.arange(total + 1) * dt
-    driven = [sim.actuator_index(i, protocol.actuator) for i in segments]
-    schedule = np.stack([r.commands(times) for r in ramps], axis=1)  # (steps + 1, driven)
+    return _Schedule(driven=[sim.actuator_index(i, protocol.actuator) for i in segments],
+                     commands=np.stack([r.commands(times) for r in ramps], axis=1), sample_at=at)
 
+
+class _Readings:
+    """The raw readings at the sample instants: clock, commands, actual pressures, plate positions."""
+
+    def __init__(self, sim: ArmSim, n: int):
+        self.sim = sim
+        nu = sim.model.nu
+        self.time, self.command, self.pressure = np.empty(n), np.empty((n, nu)), np.empty((n, nu))
+        self.plates = [np.empty((n, seg.plates, 3)) for seg in sim.spec.segments]
+
+    def take(self, j: int) -> None:
+        """Reading j, of the sim's current state (ArmSim's readings: that of the state itself)."""
+        sim = self.sim
+        self.time[j] = sim.time
+        self.command[j] = sim.data.ctrl
+        self.pressure[j] = sim.data.act
+        for i, plates in enumerate(self.plates):
+            plates[j] = sim.plate_positions(i, frame="segment")
+
+
+def run_sweep(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoise = NO_NOISE,
+              rng: np.random.Generator | np.random.SeedSequence | int | None = 0, *,
+              writer: LogWriter | None = None, display_rate: float = DISPLAY_RATE,
+              model: mujoco.MjModel | None = None) -> SweepSamples:
+    """Sweep `protocol.actuator` of each segment in `segments` together; return the readings.
+
+    With a `writer`, the run is logged (see the module docstring): the state of every step, the
+    display channels at `display_rate` Hz of simulated time, and the samples. Raises
+    SimulationUnstable (naming the quarter second in which it happened) if the state goes
+    non-finite or MuJoCo warns; a log written up to then holds the states up to the failure.
+    """
+    sim = ArmSim(spec, model)
+    plan = _schedule(spec, sim, segments, protocol)
     recorder = None
     if writer is not None:
         for topic, cls in SAMPLE_TOPICS.items():
             writer.channel(topic, cls)
-        if record_every > 0:
-            recorder = Recorder(sim, writer, every=record_every)
-
-    n, nu, nseg = protocol.samples, m.nu, spec.n_segments
-    # Plate markers of every segment, read in one gather per sample and fitted in one batch after.
-    markers = np.array([m.site(site_name(i, j)).id for i, seg in enumerate(spec.segments) for j in range(seg.plates)])
-    firsts = np.array([m.site(site_name(i, 0)).id for i in range(nseg)])
-    t_s = np.empty(n)
-    ctrl_s = np.empty((n, nu))
-    act_s = np.empty((n, nu))
-    pos_s = np.empty((n, len(markers), 3))
-    rot_s = np.empty((n, nseg, 9))
-    ctrl = d.ctrl
-    rows = schedule.tolist()
-    j = 0
-    next_sample = at[0]
-    record_steps = set(range(0, total + 1, record_every)) | {total} if recorder is not None else set()
+        recorder = Recorder(sim, writer, display_rate=display_rate)
+    readings = _Readings(sim, protocol.samples)
+    ctrl, driven = sim.data.ctrl, plan.driven
+    rows = plan.commands.tolist()
+    total = len(rows) - 1
+    check_every = max(1, int(round(CHECK_INTERVAL / sim.model.opt.timestep)))
+    j, next_sample, checked = 0, plan.sample_at[0], sim.time
     for k in range(total + 1):
-        ctrl[driven] = rows[k]  # the command held over the step from time k dt
-        if k in record_steps:
-            # mj_step leaves positions and forces at the state before the step: bring them up to
-            # date so that the record describes the instant it is stamped with. (A forward pass
-            # changes nothing that the next step reads, so the trajectory stays the same.)
-            mujoco.mj_forward(m, d)
         if recorder is not None:
+            # The state reached by the last step, with the command that drove it (what
+            # re-simulation replays); the last instant also gets a display frame.
             recorder.record(force=(k == total))
+        if k % check_every == 0 and k > 0:
+            sim.check_stable(since=checked)
+            checked = sim.time
+        ctrl[driven] = rows[k]  # the command held over the step from time k dt
         if k == next_sample:
-            if j % 10 == 0:  # MuJoCo's warning counters keep any trouble in between
-                sim.check_stable()
-            if k not in record_steps:
-                mujoco.mj_kinematics(m, d)
-            t_s[j] = d.time
-            ctrl_s[j] = ctrl
-            act_s[j] = d.act
-            pos_s[j] = d.site_xpos[markers]
-            rot_s[j] = d.site_xmat[firsts]
+            readings.take(j)
             j += 1
-            next_sample = at[j] if j < n else -1
+            next_sample = plan.sample_at[j] if j < len(plan.sample_at) else -1
         if k < total:
-            mujoco.mj_step(m, d)
-    sim.check_stable()
-
-    plates, start = [], 0
-    for i, seg in enumerate(spec.segments):
-        pts = pos_s[:, start:start + seg.plates]
-        start += seg.plates
-        # In the segment's first-plate frame, as ArmSim.plate_positions(frame="segment").
-        plates.append(np.einsum("npk,nkl->npl", pts - pts[:, :1], rot_s[:, i].reshape(n, 3, 3)))
-
-    samples = _measure(spec, t_s, ctrl_s, act_s, plates, noise, rng)
+            sim.step()
+    sim.check_stable(since=checked)
+    samples = _measure(spec, readings, noise, rng)
     if writer is not None:
         write_samples(writer, samples)
     return samples
 
 
-def _measure(spec, t_s, ctrl_s, act_s, plates, noise: SensorNoise, rng) -> SweepSamples:
+def samples_from_states(log: str | Path | LogReader, segments, protocol: SweepProtocol,
+                        noise: SensorNoise = NO_NOISE,
+                        rng: np.random.Generator | np.random.SeedSequence | int | None = 0) -> SweepSamples:
+    """The readings of a logged sweep, taken again from its state stream alone.
+
+    The arm is rebuilt from the log's spec.toml; at each sample step the logged state is set and
+    read with ArmSim's readings, the commands come from the protocol's schedule, and the noise
+    is drawn from `rng` as `run_sweep` draws it. With the sweep's own protocol, noise and seed
+    the result equals the logged samples bit for bit: the state stream (which `mjsoft replay
+    --check` re-simulates from the spec and the logged controls) is the record of the sweep.
+    """
+    from mjsoft.logs.reader import read_spec
+
+    reader = log if isinstance(log, LogReader) else LogReader(log)
+    spec = read_spec(reader)
+    states = reader.states()
+    sim = ArmSim(spec)
+    plan = _schedule(spec, sim, segments, protocol)
+    if len(states.state) < len(plan.commands):
+        raise LogError(f"{reader.path}: {len(states.state)} logged states, the sweep has {len(plan.commands)} steps")
+    readings = _Readings(sim, protocol.samples)
+    m, d = sim.model, sim.data
+    for j, k in enumerate(plan.sample_at):
+        mujoco.mj_setState(m, d, states.state[k], states.state_spec)
+        d.ctrl[:] = 0.0
+        d.ctrl[plan.driven] = plan.commands[k]
+        sim.refresh(force=True)
+        readings.take(j)
+    return _measure(spec, readings, noise, rng)
+
+
+def _measure(spec: ArmSpec, r: _Readings, noise: SensorNoise, rng) -> SweepSamples:
     """Add sensor noise and fit the segments, true and measured, batched over samples."""
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     # Independent streams, drawn in full whatever the bounds, so that one bound changing does not
     # shift another's draws.
     pressure_rng, marker_rng = gen.spawn(2)
-    n, nu = act_s.shape
+    n, nu = r.pressure.shape
     offset = pressure_rng.uniform(-1.0, 1.0, nu) * noise.pressure_offset
-    sensor = act_s + offset + pressure_rng.standard_normal((n, nu)) * noise.pressure
-    true_fit, measured_fit = [], []
-    for i, seg in enumerate(spec.segments):
-        pts = plates[i]
-        jitter = marker_rng.standard_normal(pts.shape) * noise.marker
-        true_fit.append(fit_segment(seg.layout, pts))
-        measured_fit.append(fit_segment(seg.layout, pts + jitter))
-    stack = lambda fits, k: np.stack([f[k] for f in fits], axis=1)  # noqa: E731
-    return SweepSamples(time=t_s, command=ctrl_s, pressure=act_s, sensor=sensor,
-                        curvature=stack(measured_fit, 0), arc_length=stack(measured_fit, 1),
-                        bending_plane=stack(measured_fit, 2), curvature_true=stack(true_fit, 0),
-                        arc_length_true=stack(true_fit, 1), bending_plane_true=stack(true_fit, 2))
-
-
-def fit_segment(layout: str, points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Curvature, arc length and bending plane from plate positions (..., plates, 3) in the
-    segment's first-plate frame: the fit ArmSim.segment_shapes makes, batched."""
-    if layout == "planar":
-        kappa = planar_curvature(points_local)
-        plane = np.zeros_like(kappa)
-    else:
-        kappa, plane = spatial_curvature(points_local)
-    return kappa, arc_length(points_local, np.abs(kappa)), plane
+    sensor = r.pressure + offset + pressure_rng.standard_normal((n, nu)) * noise.pressure
+    measured = [pts + marker_rng.standard_normal(pts.shape) * noise.marker for pts in r.plates]
+    layouts = [seg.layout for seg in spec.segments]
+    kappa_true, arc_true, plane_true = segment_shapes(r.plates, layouts)
+    kappa, arc, plane = segment_shapes(measured, layouts)
+    return SweepSamples(time=r.time, command=r.command, pressure=r.pressure, sensor=sensor, curvature=kappa,
+                        arc_length=arc, bending_plane=plane, curvature_true=kappa_true, arc_length_true=arc_true,
+                        bending_plane_true=plane_true)
 
 
 def write_samples(writer: LogWriter, s: SweepSamples) -> None:
@@ -356,5 +379,5 @@ def ramp_tracking_error(spec: ArmSpec, segment: int, ramp_times, actuator: int =
 
 
 __all__ = ["NO_NOISE", "SAMPLE_TOPICS", "SensorNoise", "SimulationUnstable", "StepResponse", "SweepProtocol",
-           "SweepSamples", "fit_segment", "ramp_tracking_error", "run_sweep", "sample_steps", "samples_from_log",
-           "step_response", "write_samples"]
+           "SweepSamples", "ramp_tracking_error", "run_sweep", "sample_steps", "samples_from_log",
+           "samples_from_states", "step_response", "write_samples"]

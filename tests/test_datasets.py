@@ -35,7 +35,7 @@ def write_task(path: Path, train=2, validation=1, ramp="2 s", samples=20, config
     for c in configs:
         lines += ["[[configurations]]", f'arm = "{c}"', "segments = [0]"]
     lines += ["[protocol]", 'rest_time = "0.5 s"', f'ramp_time = "{ramp}"', f"samples = {samples}",
-              "[log]", 'record_every = "0.4 s"', "[stitch]", f"train = {stitch}", extra]
+              "[log]", 'display_rate = "5 Hz"', "[stitch]", f"train = {stitch}", extra]
     path.write_text("\n".join(lines) + "\n")
     return path
 
@@ -211,14 +211,16 @@ def test_stitched_training_file_is_made_from_training_rows(smoke):
 
 
 def test_unstable_sweeps_are_excluded_reported_and_not_redone(tmp_path, capsys):
-    # One configuration is the plain 80 mm segment; the other is the same segment at a 0.12 s Euler
-    # step, beyond its stability limit (about 60-90 ms): every sweep of it blows up.
+    # One configuration is the plain 80 mm segment; the other is the same segment integrated with
+    # RK4 at the same 8 ms step. RK4 is explicit in the joint damping, and the Kelvin-Voigt damping
+    # of the light plates (c/m ~ 4,200 1/s on the axial slides) puts z = -c/m dt ~ -33 far outside
+    # its stability region (|z| < 2.8): the step amplifies that mode ~5e4-fold, so every sweep of it
+    # diverges within its first few steps, whatever the seed draws.
     spec = load_arm("80")
     save_spec(spec, tmp_path / "steady.toml")
-    save_spec(spec.replace(name="80-wobbly", simulation=SimulationSpec(timestep=0.12, integrator="euler")),
+    save_spec(spec.replace(name="80-wobbly", simulation=SimulationSpec(timestep=0.008, integrator="rk4")),
               tmp_path / "wobbly.toml")
-    task = write_task(tmp_path / "wobbly-task.toml", train=2, validation=1, ramp="6 s",
-                      configs=("steady.toml", "wobbly.toml"))
+    task = write_task(tmp_path / "wobbly-task.toml", train=2, validation=1, configs=("steady.toml", "wobbly.toml"))
     out = tmp_path / "ds"
     assert main(["dataset", str(task), "--out", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out
@@ -226,7 +228,8 @@ def test_unstable_sweeps_are_excluded_reported_and_not_redone(tmp_path, capsys):
     excluded = [e["id"] for e in m["excluded"]]
     assert len(excluded) == 3 and all("wobbly" in sweep for sweep in excluded), excluded
     for sweep in excluded:
-        assert f"excluded {sweep}: " in printed and "MuJoCo warning" in printed
+        assert f"excluded {sweep}: MuJoCo warning mjWARN_BADQACC between t = 0.000 and 0.248 s" in printed
+        assert "Nan, Inf or huge value in" in printed  # MuJoCo's own message, in the reason
         assert (out / "excluded" / f"{sweep}.mcap").exists() and not (out / "logs" / f"{sweep}.mcap").exists()
     ids = read_npz(out / "train.npz")["id"].tolist() + read_npz(out / "validation.npz")["id"].tolist()
     assert len(ids) == 6 - len(excluded) and not set(ids) & set(excluded)
@@ -296,18 +299,22 @@ def test_plot_sweeps_writes_a_png(smoke, tmp_path, capsys):
     assert "not a dataset" in capsys.readouterr().err
 
 
-def test_a_sweep_log_is_enough_to_replay_it(smoke, tmp_path):
+def test_a_sweep_log_is_enough_to_replay_it(smoke, capsys):
     from mjsoft.datasets.jobs import replay_sweep
     from mjsoft.sweeps import samples_from_log
 
     out, _ = smoke
     log = out / "logs/80-50-35/s0/validation/00000.mcap"
-    replayed = replay_sweep(log, log_to=tmp_path / "replay.mcap")
-    assert replayed.equal(samples_from_log(log))
-    topics = ["/mujoco/state", "/segments", "/base/wrench", "/sweep/mocap"]
-    original = [(t, s, m.SerializeToString()) for t, s, m in LogReader(log).messages(topics)]
-    again = [(t, s, m.SerializeToString()) for t, s, m in LogReader(tmp_path / "replay.mcap").messages(topics)]
-    assert original == again and len(original) > 40  # 7 records x 3 topics + 20 samples
+    # The state stream (every step) re-simulates from the attached spec and the logged controls...
+    assert main(["replay", str(log), "--check"]) == 0
+    printed = capsys.readouterr().out
+    assert "largest deviation from the 313 logged states: 0 (bit for bit" in printed
+    assert "identical to the one that ran" in printed
+    # ...and the samples, noise included, follow from the state stream and the logged seed.
+    assert replay_sweep(log).equal(samples_from_log(log))
+    reader = LogReader(log)
+    assert {"/mujoco/state", "/mujoco/keyframe", "/segments", "/tf", "/sweep/mocap"} <= {c.topic for c in reader.channels()}
+    assert len(reader.arrays("/segments")["time"]) == 14  # display channels at 5 Hz over 2.5 s, and the last step
 
 
 def test_all_segments_swept_together_give_one_row_per_segment(tmp_path):

@@ -12,7 +12,9 @@ from mjsoft.protocols import Ramp
 from mjsoft.reference import load_arm
 from mjsoft.sim import SimulationUnstable
 from mjsoft.spec import MEDIA, MediumSpec, SimulationSpec, SpecError, from_table
-from mjsoft.sweeps import NO_NOISE, SensorNoise, SweepProtocol, run_sweep, sample_steps, samples_from_log
+from mjsoft.logs.replay import check
+from mjsoft.sweeps import (NO_NOISE, SensorNoise, SweepProtocol, run_sweep, sample_steps, samples_from_log,
+                           samples_from_states)
 from mjsoft.units import PSI
 
 
@@ -63,18 +65,54 @@ def test_samples_are_evenly_spaced_to_within_a_step_and_refuse_what_does_not_fit
 # --- physics and sampling of one sweep -------------------------------------------------------------
 
 
-def test_quasistatic_end_of_a_sweep_matches_the_unloaded_closed_form():
+def discretized_free_bend(seg, f: float) -> tuple[float, float, float]:
+    """Hinge angle, fitted curvature and arc length of an unloaded segment of mjsoft's plate chain
+    with actuator 0 at free strain f and actuator 1 at rest length (no force in either).
+
+    The geometry of mjsoft.layout / mjsoft.model, worked out by hand: plates a = h/2 either side of
+    each joint (h the plate spacing), a slide e then a hinge theta at the joint, and each actuator,
+    at x = s d (s = +1 for actuator 0, -1 for actuator 1), routed plate site -> hinge-plane site ->
+    plate site: over one interval it is a + |(d cos theta - d, a + e - s d sin theta)| long. Equal
+    intervals put the plates on a circle, with a chord c = |(a sin theta, a + e + a cos theta)| per
+    interval angle theta, so the circle fit gives 2 sin(theta/2) / c exactly.
+    """
+    from scipy.optimize import fsolve
+
+    d, n = seg.offset, seg.plates - 1
+    h = seg.length / n
+    a = h / 2
+
+    def lengths(x):
+        theta, e = x
+        return [a + np.hypot(d * (np.cos(theta) - 1), a + e - sign * d * np.sin(theta)) for sign in (1, -1)]
+
+    theta, e = fsolve(lambda x: np.subtract(lengths(x), [h * (1 + f), h]), [-h * f / (2 * d), 0.0], xtol=1e-14)
+    kappa = 2 * np.sin(theta / 2) / np.hypot(a * np.sin(theta), a + e + a * np.cos(theta))
+    return float(theta), float(kappa), float(n * theta / kappa)
+
+
+@pytest.mark.parametrize("arm", ["80", "35"])
+def test_quasistatic_end_of_a_sweep_matches_the_unloaded_closed_form(arm):
     # One segment without gravity, held at the peak: actuator 0 sits at its free strain f
-    # (F_P + F_E = 0), actuator 1 at rest length, so the plates lie on an arc with
-    # kappa = -f / (w (1 + f/2)) and centre-line length L (1 + f/2).
-    spec = in_air("80", gravity=False)
+    # (F_P + F_E = 0), actuator 1 at rest length. A continuum segment then bends to
+    # kappa = -f / (w (1 + f/2)) with centre-line length L (1 + f/2). mjsoft's segment is a chain
+    # of plates whose actuators pass through each hinge plane, and its length-curvature relation
+    # differs from the continuum's by about 1/cos^2(theta/2) per interval (theta the hinge angle):
+    # 0.36 % for 80 mm, 1.9 % for 35 mm at 12 psi. So the sweep must match the chain's own closed
+    # form (to the settling left after the hold) and differ from the continuum by that much.
+    spec = in_air(arm, gravity=False)
     seg = spec.segments[0]
     s = run_sweep(spec, [0], SweepProtocol(rest_time=0.2, ramp_time=3.0, hold_time=3.0, samples=40), NO_NOISE, 0)
     p = s.pressure[-1, 0]
     f = free_strain(p, seg.actuator)
     assert p == pytest.approx(seg.actuator.pressure_rating, rel=1e-6)  # lag has caught up after the hold
-    assert s.curvature_true[-1, 0] == pytest.approx(-f / (2 * seg.offset * (1 + f / 2)), rel=2e-3)
-    assert s.arc_length_true[-1, 0] == pytest.approx(seg.length * (1 + f / 2), rel=2e-3)
+    theta, kappa_chain, arc_chain = discretized_free_bend(seg, f)
+    assert s.curvature_true[-1, 0] == pytest.approx(kappa_chain, rel=1e-6)
+    assert s.arc_length_true[-1, 0] == pytest.approx(arc_chain, rel=1e-6)
+    kappa_continuum = -f / (2 * seg.offset * (1 + f / 2))
+    discretization = 1 / np.cos(theta / 2) ** 2 - 1
+    assert s.curvature_true[-1, 0] / kappa_continuum - 1 == pytest.approx(discretization, rel=0.1)
+    assert s.arc_length_true[-1, 0] == pytest.approx(seg.length * (1 + f / 2), rel=discretization)
     # The command is the schedule; on a ramp of rate r the first-order supply lag tau leaves the
     # actual pressure r * tau behind, plus r * dt / 2 because each step holds the command it starts
     # with (the command sampled at t is the one held over the coming step).
@@ -119,16 +157,21 @@ def test_same_seed_same_sweep_and_logging_changes_nothing(tmp_path):
     assert not a.equal(run_sweep(spec, [0], protocol, SensorNoise(), 8))
     path = tmp_path / "sweep.mcap"
     with LogWriter(path, spec=spec, mjcf=arm_mjcf(spec), command="test", config={}, seed=7) as writer:
-        logged = run_sweep(spec, [0], protocol, SensorNoise(), 7, writer=writer, record_every=25)
-    assert logged.equal(a)  # Recorder and its forward passes do not touch the trajectory
+        logged = run_sweep(spec, [0], protocol, SensorNoise(), 7, writer=writer)
+    assert logged.equal(a)  # the Recorder and its forward passes do not touch the trajectory
     assert samples_from_log(path).equal(a)  # the log holds the samples bit for bit
-    states = [m for topic, _, m in LogReader(path).messages(["/mujoco/state"])]
-    assert [m.step for m in states] == list(range(0, 313, 25)) + [312]
-    # The state stream matches the samples' clock: the actual pressure logged at a sample instant.
-    by_time = {round(m.time, 9): m for m in states}
-    for j, t in enumerate(a.time):
-        if round(t, 9) in by_time:
-            assert list(by_time[round(t, 9)].act) == a.pressure[j].tolist()
+    # The state stream holds every step, 0..312, and the samples follow from it alone.
+    state = LogReader(path).arrays("/mujoco/state")
+    assert np.allclose(state["time"], np.arange(313) * 0.008, rtol=0, atol=1e-12)
+    steps = np.rint(a.time / 0.008).astype(int)
+    assert np.array_equal(state["act"][steps], a.pressure)
+    # Each row's controls are the command that drove the step into it: the sample's command one row on.
+    assert np.array_equal(state["ctrl"][steps[:-1] + 1], a.command[:-1])
+    assert samples_from_states(path, [0], protocol, SensorNoise(), 7).equal(a)
+    assert not samples_from_states(path, [0], protocol, SensorNoise(), 8).equal(a)
+    # ...and the state stream follows from the attached spec and the logged controls (replay --check).
+    result = check(path)
+    assert result.model_identical and result.rows == 313 and result.largest == 0.0
 
 
 def test_all_segments_together_bend_every_segment():
@@ -138,11 +181,20 @@ def test_all_segments_together_bend_every_segment():
     assert np.all(s.curvature_true[-1] > 0.5)
 
 
-def test_an_unstable_sweep_raises(tmp_path, monkeypatch):
+def test_an_unstable_sweep_raises_naming_when_and_its_log_keeps_the_states(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)  # MuJoCo writes its warnings to MUJOCO_LOG.TXT in the working directory
-    spec = in_air("80-65-50", simulation=SimulationSpec(timestep=0.05, integrator="euler"))
-    with pytest.raises(SimulationUnstable):
-        run_sweep(spec, [0], SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=20), NO_NOISE, 0)
+    # RK4 at the reference 8 ms step: explicit in the joint damping, whose rate on the light plates
+    # (c/m ~ 4,200 1/s) is far beyond its stability limit (2.8 / dt = 350 1/s): it diverges at once.
+    spec = in_air("80-65-50", simulation=SimulationSpec(timestep=0.008, integrator="rk4"))
+    path = tmp_path / "unstable.mcap"
+    writer = LogWriter(path, spec=spec, mjcf=arm_mjcf(spec), command="test")
+    with pytest.raises(SimulationUnstable, match=r"mjWARN_BADQACC between t = 0.000 and 0.248 s"):
+        run_sweep(spec, [0], SweepProtocol(rest_time=0.5, ramp_time=2.0, samples=20), NO_NOISE, 0, writer=writer)
+    writer.close()
+    # The log holds every step up to the check that caught it (the 32nd state), the last non-finite.
+    state = LogReader(path).arrays("/mujoco/state")
+    assert np.allclose(state["time"], np.arange(32) * 0.008, rtol=0, atol=1e-12)
+    assert np.all(np.isfinite(state["qvel"][0])) and not np.all(np.isfinite(state["qvel"][-1]))
 
 
 def test_bad_segment_or_actuator_is_named():

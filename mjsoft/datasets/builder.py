@@ -125,10 +125,6 @@ def make_jobs(task: DatasetTask, seed: int, limit: int | None = None) -> list[Sw
     """Every sweep of the task, in the order its rows are written."""
     jobs = []
     for ci, conf in enumerate(task.configurations):
-        dt = conf.spec.simulation.timestep
-        record_every = int(round(task.log.record_every / dt)) if task.log.record_every > 0 else 0
-        if task.log.record_every > 0:
-            record_every = max(1, record_every)
         for segs in conf.sweeps:
             key = conf.sweep_key(segs)
             for split in SPLITS:
@@ -137,7 +133,8 @@ def make_jobs(task: DatasetTask, seed: int, limit: int | None = None) -> list[Sw
                     jobs.append(SweepJob(configuration=ci, configuration_name=conf.name, spec=conf.spec,
                                          segments=segs, key=key, split=split, index=index, seed=seed,
                                          protocol=task.protocol, variation=task.variation, noise=task.noise,
-                                         record_every=record_every))
+                                         display_rate=task.log.display_rate,
+                                         compression=task.log.compression))
     return jobs
 
 

@@ -13,7 +13,6 @@ import json
 import os
 import tempfile
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,8 +23,8 @@ from mjsoft.logs import LogReader, LogWriter
 from mjsoft.logs.reader import LogError
 from mjsoft.model import arm_mjspec
 from mjsoft.sim import SimulationUnstable
-from mjsoft.spec import ArmSpec, spec_from_dict, spec_hash
-from mjsoft.sweeps import SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log
+from mjsoft.spec import ArmSpec, spec_hash
+from mjsoft.sweeps import SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log, samples_from_states
 from mjsoft.variation import Variation, randomize
 
 LOGS_DIR = "logs"
@@ -56,7 +55,8 @@ class SweepJob:
     protocol: SweepProtocol
     variation: Variation
     noise: SensorNoise
-    record_every: int  # Recorder interval in steps; 0: none
+    display_rate: float  # Hz of simulated time: the Recorder's display channels (the state: every step)
+    compression: str = "none"  # of the log's chunks
 
     @property
     def id(self) -> str:
@@ -73,7 +73,7 @@ class SweepJob:
                 "seed_spawn_key": list(sweep_seed(self.seed, self.configuration_name, self.key, self.split,
                                                   self.index).spawn_key),
                 "protocol": dataclasses.asdict(self.protocol), "variation": dataclasses.asdict(self.variation),
-                "noise": dataclasses.asdict(self.noise), "record_every_steps": self.record_every,
+                "noise": dataclasses.asdict(self.noise), "display_rate": self.display_rate,
                 "nominal_spec_hash": spec_hash(self.spec)}
 
 
@@ -109,7 +109,8 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
     tmpdir = Path(root) / TMP_DIR if root is not None else Path(tempfile.mkdtemp(prefix="mjsoft-sweep-"))
     tmpdir.mkdir(parents=True, exist_ok=True)
     tmp = tmpdir / f"{job.id.replace('/', '__')}.{os.getpid()}.mcap"
-    writer = LogWriter(tmp, spec=spec, mjcf=mjspec.to_xml(), command="dataset", config=job.config(), seed=job.seed)
+    writer = LogWriter(tmp, spec=spec, mjcf=mjspec.to_xml(), command="dataset", config=job.config(), seed=job.seed,
+                       compression=job.compression)
     samples, reason = None, ""
     # MuJoCo's warning text goes into the exclusion reason, not to the terminal and MUJOCO_LOG.TXT.
     warnings: list[str] = []
@@ -117,7 +118,7 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
     mujoco.set_mju_user_warning(warnings.append)
     try:
         samples = run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(noise_seq),
-                            writer=writer, record_every=job.record_every, model=model)
+                            writer=writer, display_rate=job.display_rate, model=model)
     except SimulationUnstable as exc:
         reason = str(exc) + (f" ({warnings[0]})" if warnings else "")
     except BaseException:
@@ -161,11 +162,17 @@ def load_job(job: SweepJob, root: str) -> JobResult:
     """A sweep finished by an earlier run, read back from its log (the source of truth)."""
     try:
         return _load_job(job, Path(root))
-    except LogError:
-        raise
     except Exception as exc:  # a log damaged after it was written (they are only ever renamed complete)
-        raise LogError(f"{root}/{LOGS_DIR}/{job.relpath}: unreadable sweep log ({type(exc).__name__}: {exc}); "
-                       f"delete it and build again to simulate that sweep anew") from None
+        path = job_log(job, Path(root))
+        detail = str(exc).removeprefix(f"{path}: ") if isinstance(exc, LogError) else f"{type(exc).__name__}: {exc}"
+        raise LogError(f"{path}: unreadable sweep log ({detail}); delete it and build again to simulate "
+                       f"that sweep anew") from None
+
+
+def job_log(job: SweepJob, root: Path) -> Path:
+    """Where a finished sweep's log is: logs/, or excluded/ for a sweep that went unstable."""
+    path = root / LOGS_DIR / job.relpath
+    return path if path.exists() else root / EXCLUDED_DIR / job.relpath
 
 
 def _load_job(job: SweepJob, root: Path) -> JobResult:
@@ -184,31 +191,16 @@ def job_done(job: SweepJob, root: Path) -> bool:
     return (root / LOGS_DIR / job.relpath).exists() or (root / EXCLUDED_DIR / job.relpath).exists()
 
 
-def replay_sweep(path: str | Path, log_to: str | Path | None = None) -> SweepSamples:
-    """Simulate a dataset sweep again from its log alone (attached spec, metadata) and return its samples.
-
-    The spec attached to the log is the sweep's randomized arm; the metadata holds the protocol,
-    the noise bounds and the seed's spawn key, from which the noise draws are made again. Equal
-    samples (and, with `log_to`, an equal state stream) show that the log is enough to replay it.
+def replay_sweep(path: str | Path) -> SweepSamples:
+    """The samples of a dataset sweep, made again from its log alone: its state stream, attached
+    spec and metadata (protocol, noise bounds, the seed's spawn key, from which the noise draws are
+    made again). Equal to the logged samples bit for bit; together with `mjsoft replay --check`
+    (the state stream re-simulated from the spec and the logged controls) this shows that the log
+    is enough to reproduce the sweep.
     """
     reader = LogReader(path)
-    spec = spec_from_dict(tomllib.loads(reader.attachment("spec.toml").decode()))
     config = json.loads(reader.metadata()["mjsoft.run"]["config"])
     seq = np.random.SeedSequence(config["dataset_seed"], spawn_key=tuple(config["seed_spawn_key"]))
     _, noise_seq = seq.spawn(2)
-    protocol = SweepProtocol(**config["protocol"])
-    noise = SensorNoise(**config["noise"])
-    writer = None
-    if log_to is not None:
-        writer = LogWriter(log_to, spec=spec, mjcf=arm_mjspec(spec).to_xml(), command="replay", config=config,
-                           seed=config["dataset_seed"])
-    try:
-        samples = run_sweep(spec, config["segments"], protocol, noise, np.random.default_rng(noise_seq),
-                            writer=writer, record_every=config["record_every_steps"])
-    except BaseException:
-        if writer is not None:
-            writer.abandon()
-        raise
-    if writer is not None:
-        writer.close()
-    return samples
+    return samples_from_states(reader, config["segments"], SweepProtocol(**config["protocol"]),
+                               SensorNoise(**config["noise"]), np.random.default_rng(noise_seq))

@@ -15,7 +15,8 @@
     [protocol]   -> mjsoft.sweeps.SweepProtocol       (ramp, hold, rest, samples)
     [variation]  -> mjsoft.variation.Variation        (per-sweep spread of the arm)
     [noise]      -> mjsoft.sweeps.SensorNoise         (motion capture and pressure sensors)
-    [log]        record_every = "0.4 s"               (Recorder rate in each sweep's MCAP log)
+    [log]        display_rate = "5 Hz", compression = "none"   (each sweep's MCAP log; its state
+                 stream holds every step whatever these say)
     [stitch]     train = 0, pieces = [0.2, 0.3, 0.4]  (Algorithm 1 sweeps per configuration)
 
 Errors name the file and the field, like spec files.
@@ -28,8 +29,10 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from mjsoft.logs import DISPLAY_RATE
+from mjsoft.logs.writer import COMPRESSION
 from mjsoft.reference import load_arm
-from mjsoft.spec import MEDIA, ArmSpec, MediumSpec, SpecError, from_table, quantity, spec_hash
+from mjsoft.spec import MEDIA, ArmSpec, MediumSpec, SpecError, choice, from_table, quantity, spec_hash
 from mjsoft.sweeps import SensorNoise, SweepProtocol
 from mjsoft.variation import Variation
 
@@ -38,12 +41,20 @@ SPLITS = ("train", "validation")
 
 @dataclass(frozen=True)
 class LogOptions:
-    record_every: float = quantity("time", ">=0", 0.4,
-                                   doc="interval of the Recorder's full streams in each sweep log; 0: none")
+    """How each sweep's MCAP log is written. Its state stream (/mujoco/state) always holds every
+    step: that is what `mjsoft replay --check` re-simulates and what the samples are read from."""
+
+    display_rate: float = quantity("frequency", ">0", DISPLAY_RATE,
+                                   doc="rate of the Recorder's display channels (/segments, /tf, ...), "
+                                       "Hz of simulated time")
+    compression: str = choice(tuple(COMPRESSION), "none",
+                              doc="MCAP chunk compression: none (fastest), lz4 or zstd (smaller files)")
 
     def __post_init__(self):
-        if not self.record_every >= 0:
-            raise SpecError(f"log.record_every: must be >= 0 s, got {self.record_every!r}")
+        if not self.display_rate > 0:
+            raise SpecError(f"log.display_rate: must be > 0 Hz, got {self.display_rate!r}")
+        if self.compression not in COMPRESSION:
+            raise SpecError(f"log.compression: must be one of {', '.join(COMPRESSION)}, got {self.compression!r}")
 
 
 @dataclass(frozen=True)
