@@ -2,9 +2,10 @@
 
 Runs the full experiment of tasks/hydro.toml (4 amplitudes x 3 frequencies x 5 trials, towing at
 4 speeds x 5 trials, the rigid comparison), prints the tables, the ratio of every simulated cell
-to 004's figure, the targets and the trends; then what moves the cells that 004 gives figures
-for (stroke profile, added mass, damping, plate-disc drag, the meaning of "frequency", the
-zeroing of the transducer), and the drag of the held arm against closed forms.
+to 004's figure, the targets and the trends; then the added mass and the arm's first bending
+mode, what moves the cells that 004 gives figures for (stroke profile, added mass, damping, the
+meaning of "frequency", the zeroing of the transducer), and the drag of the held arm against
+closed forms.
 
 Targets (issue 6): force < 1 N and torque < 0.08 N m in every cell; 004's trends with amplitude
 and frequency; every cell within a factor of 2 of 004, or an explanation of which modelling
@@ -23,11 +24,9 @@ import time
 import mujoco
 import numpy as np
 
-from mjsoft.hydro import (PAPER_FORCE_LIMIT, PAPER_STROKES, PAPER_TORQUE_LIMIT, StrokeTask, add_strip_added_mass,
-                          arm_strip_added_mass, load_task, paper_figures, rigid_table, run_experiment, run_trial,
-                          stroke_table, towing_table)
-from mjsoft.layout import total_mass, total_volume
-from mjsoft.reference import load_arm
+from mjsoft.hydro import (PAPER_FORCE_LIMIT, PAPER_STROKES, PAPER_TORQUE_LIMIT, StrokeTask, load_task, paper_figures,
+                          rigid_table, run_experiment, run_rigid_trial, run_trial, stroke_plane, stroke_table, towing_table)
+from mjsoft.layout import arm_layout, total_mass, total_volume
 from mjsoft.sim import ArmSim
 
 
@@ -94,12 +93,8 @@ def paper_ratios(cells) -> tuple[list[str], int, int]:
 # --- what moves the cells: one nominal trial per variant and cell --------------------------
 
 
-def plate_geoms(spec, model) -> list[int]:
-    """Geoms of the plate discs (inside the body on the spatial arm)."""
-    half = {seg.plate.thickness / 2 for seg in spec.segments}
-    return [g for g in range(model.ngeom)
-            if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and any(abs(model.geom_size[g, 1] - h) < 1e-12
-                                                                             for h in half)]
+def with_added_mass(spec, on: bool):
+    return spec.replace(medium=dataclasses.replace(spec.medium, added_mass=on))
 
 
 def net_weight(spec) -> float:
@@ -110,33 +105,29 @@ def sensitivity(task, spec, calibration) -> None:
     cells = sorted(PAPER_STROKES, key=lambda k: (k[1], k[0]))
     st = task.strokes
 
-    def strip(model):
-        add_strip_added_mass(model, arm_strip_added_mass(spec, model))
-
-    def no_plates(model):
-        model.geom_fluid[plate_geoms(spec, model), 0] = 0.0
-
     damped = spec.replace(segments=tuple(dataclasses.replace(
         s, body=dataclasses.replace(s.body, damping_time=3 * s.body.damping_time)) for s in spec.segments))
+    step = dataclasses.replace(st, profile="step")
+    bare = with_added_mass(spec, not spec.medium.added_mass)
+    switched = "without added mass" if spec.medium.added_mass else "with added mass"
     variants = [
-        ("baseline (task as is)", spec, st, None, 1.0),
-        ("profile step", spec, dataclasses.replace(st, profile="step"), None, 1.0),
-        ("added mass strip", spec, st, strip, 1.0),
-        ("step + added mass", spec, dataclasses.replace(st, profile="step"), strip, 1.0),
-        ("plate discs without fluid", spec, st, no_plates, 1.0),
-        (f"body damping x3 ({3 * spec.segments[0].body.damping_time * 1e3:.0f} ms)", damped, st, None, 1.0),
-        ("f = one move per 1/f", spec, st, None, 0.5),
+        ("baseline (task as is)", spec, st, 1.0),
+        ("profile step", spec, step, 1.0),
+        (switched, bare, st, 1.0),
+        (f"step, {switched}", bare, step, 1.0),
+        (f"body damping x3 ({3 * spec.segments[0].body.damping_time * 1e3:.0f} ms)", damped, st, 1.0),
+        ("f = one move per 1/f", spec, st, 0.5),
     ]
     say("\nwhat moves the cells 004 gives figures for (nominal arm, one trial each; calibration of the task "
         "reused: none of these changes the statics)")
     head = "  variant                     " + "".join(f"  {a:3d}mm {f / 1e3:.1f}Hz: F T mm" for a, f in cells)
     say(head)
     rows = []
-    for name, arm, strokes, hook, fscale in variants:
+    for name, arm, strokes, fscale in variants:
         wall = time.perf_counter()
         values = []
         for a, f in cells:
-            trial = run_trial(arm, calibration, strokes, a / 1e3, f / 1e3 * fscale, model_hook=hook)
+            trial = run_trial(arm, calibration, strokes, a / 1e3, f / 1e3 * fscale)
             values.append(trial)
         rows.append((name, values))
         text = "".join(f"  {t.force:6.3f} {t.torque:6.4f} {t.amplitude * 1e3:3.0f}" for t in values)
@@ -146,7 +137,7 @@ def sensitivity(task, spec, calibration) -> None:
         f"  {'  -   ' if PAPER_STROKES[k][0] is None else f'{PAPER_STROKES[k][0]:6.3f}'} "
         f"{'  -   ' if PAPER_STROKES[k][1] is None else f'{PAPER_STROKES[k][1]:6.3f}'} {k[0]:3d}" for k in cells))
     for name, values in rows:
-        if name in ("baseline (task as is)", "step + added mass"):
+        if name in ("baseline (task as is)", "profile step"):
             say(f"  {name + ', raw':28s}" + "".join(f"  {t.raw_force:6.3f} {t.raw_torque:6.4f}    " for t in values)
                 + f"  (not zeroed: the net weight in water, {net_weight(spec):+.2f} N, included)")
     say("  ratio sim/004 per variant (force, torque):")
@@ -156,6 +147,16 @@ def sensitivity(task, spec, calibration) -> None:
             pf, pt = paper_figures(a / 1e3, f / 1e3)
             parts.append(f"{'-' if pf is None else f'{t.force / pf:.2f}'}/{'-' if pt is None else f'{t.torque / pt:.2f}'}")
         say(f"    {name:28s} " + "  ".join(f"{p:>10s}" for p in parts))
+    by_name = dict(rows)
+    say("  rigid arm against the soft arm (nominal trial) on the same cells, with and without added mass on both: "
+        "dynamic force N / torque N m (inertia and fluid), rigid/soft")
+    for name, arm in (("baseline (task as is)", spec), (switched, bare)):
+        parts = []
+        for (a, f), soft in zip(cells, by_name[name]):
+            r = run_rigid_trial(task.rigid, arm, st, a / 1e3, f / 1e3)
+            parts.append(f"{r.dynamic_force:.3f}/{r.dynamic_torque:.3f} x{r.dynamic_force / soft.dynamic_force:.1f}"
+                         f"/x{r.dynamic_torque / soft.dynamic_torque:.1f}")
+        say(f"    {name:28s} " + "  ".join(f"{p:>20s}" for p in parts))
 
 
 # --- drag of the held arm against closed forms ----------------------------------------------
@@ -188,11 +189,9 @@ def ellipsoid_drag_coefficient(model, data, geoms, flow: np.ndarray) -> float:
     return total
 
 
-def held_arm_force(spec, speed: float, hook=None) -> np.ndarray:
+def held_arm_force(spec, speed: float) -> np.ndarray:
     """Mean zeroed base force of the unpressurized arm in a current along world +y (N)."""
     sim = ArmSim(spec.replace(medium=dataclasses.replace(spec.medium, current=(0.0, speed, 0.0))))
-    if hook is not None:
-        hook(sim.model)
     sim.model.opt.wind[:] = 0.0
     sim.reset(settle=True)
     zero = sim.base_wrench().force
@@ -209,46 +208,32 @@ def drag_closed_forms(spec) -> None:
     sim = ArmSim(spec)
     model = sim.model
     rho = spec.medium.density
-    geoms = [g for g in range(model.ngeom) if model.geom_fluid[g, 0] > 0]
-    plates = plate_geoms(spec, model)
-    hull = [g for g in geoms if g not in plates]
+    geoms = [g for g in range(model.ngeom) if model.geom_fluid[g, 0] > 0]  # the hull and the gripper
     flow = np.array([0.0, 1.0, 0.0])
     c_all = ellipsoid_drag_coefficient(model, sim.data, geoms, flow)
-    c_hull = ellipsoid_drag_coefficient(model, sim.data, hull, flow)
     diameter = spec.segments[0].body.diameter
     length = spec.rest_length
     c_one = 0.5 * math.pi * diameter / 2 * length / 2  # one ellipsoid of the whole 34 x 250 mm cylinder
-    say("\ndrag of the straight arm held across a current (base force along the current, zeroed; N)")
-    say("  U m/s   simulated (vertical)   MuJoCo formula, straight   hull only (no discs) (vertical), formula"
-        "   one 34x250 mm ellipsoid   1/2 rho Cd D L U^2, Cd 0.8 / 1.2")
-
-    def no_plates(m):
-        m.geom_fluid[plate_geoms(spec, m), 0] = 0.0
-
+    say(f"\ndrag of the straight arm held across a current (base force along the current, zeroed; N); "
+        f"{len(geoms)} geoms carry fluid forces (the plate discs inside the body none)")
+    say("  U m/s   simulated (vertical)   MuJoCo formula, straight   one 34x250 mm ellipsoid"
+        "   1/2 rho Cd D L U^2, Cd 0.8 / 1.2   equivalent Cd of the simulated arm")
     for u in (0.1, 0.2, 0.3):
-        full = held_arm_force(spec, u)
-        hull_only = held_arm_force(spec, u, no_plates)
-        say(f"  {u:5.2f}   {full[1]:9.3f} ({full[2]:+.3f})   {rho * c_all * u**2:24.3f}   "
-            f"{hull_only[1]:13.3f} ({hull_only[2]:+.3f}), {rho * c_hull * u**2:.3f}   {rho * c_one * u**2:23.3f}"
-            f"   {0.5 * rho * 0.8 * diameter * length * u**2:.3f} / {0.5 * rho * 1.2 * diameter * length * u**2:.3f}")
-    cd = 2 * c_all / (diameter * length)
-    say(f"  equivalent Cd of the arm model (on D x L): {cd:.2f}; without the plate discs: "
-        f"{2 * c_hull / (diameter * length):.2f}; one ellipsoid: {2 * c_one / (diameter * length):.2f} "
-        f"(pi/4); a real cylinder of L/D = {length / diameter:.1f} at Re = U D / nu = "
-        f"{0.3 * diameter / 1e-6:.0f}: about 0.8-1.2")
+        held = held_arm_force(spec, u)
+        say(f"  {u:5.2f}   {held[1]:9.3f} ({held[2]:+.3f})   {rho * c_all * u**2:24.3f}   {rho * c_one * u**2:23.3f}"
+            f"   {0.5 * rho * 0.8 * diameter * length * u**2:.3f} / {0.5 * rho * 1.2 * diameter * length * u**2:.3f}"
+            f"   {2 * held[1] / (rho * diameter * length * u**2):.2f}")
+    say(f"  equivalent Cd of the arm model, straight (on D x L, from MuJoCo's formula): {2 * c_all / (diameter * length):.2f}; "
+        f"one ellipsoid: {2 * c_one / (diameter * length):.2f} (pi/4); a real cylinder of L/D = {length / diameter:.1f} "
+        f"at Re = U D / nu = {0.1 * diameter / 1e-6:.0f}-{0.3 * diameter / 1e-6:.0f}: about 0.8-1.2")
 
 
-def first_bending_mode(spec, hook=None, pressure=30e3) -> tuple[float, float]:
+def first_bending_mode(spec, pressure=30e3) -> tuple[float, float]:
     """Frequency (Hz) and damping ratio of the free swing in the stroke plane after the pressure
     is released (the valve lag smooths the release); damping from the log decrement of peaks 2-6."""
     from scipy.signal import find_peaks
 
-    from mjsoft.hydro import stroke_plane
-
     sim = ArmSim(spec)
-    if hook is not None:
-        hook(sim.model)
-        sim.reset()
     plane = stroke_plane(spec, StrokeTask())
     sim.reset(settle=True)
     rest = sim.tip_pose()[0]
@@ -270,22 +255,28 @@ def first_bending_mode(spec, hook=None, pressure=30e3) -> tuple[float, float]:
 
 
 def added_mass_summary(spec) -> None:
-    sim = ArmSim(spec)
-    strip = sum(m for _, m in arm_strip_added_mass(spec, sim.model))
+    rho = spec.medium.density
+    layouts = arm_layout(spec)
+    strip = sum(lay.added_mass(rho) for lay in layouts)
+    tip = sum(rho * c.volume / 2 for lay in layouts for c in lay.components if c.kind == "tip")
     volume = total_volume(spec)
+    model = ArmSim(with_added_mass(spec, False)).model
+    fluid = [g for g in range(model.ngeom) if model.geom_fluid[g, 0] > 0]
+    # MuJoCo's own virtual mass of each ellipsoid (geom_fluid[6:9] is V kappa / (2 - kappa)), for
+    # motion across the arm: what its -m_A dv/dt term would carry, were it applied.
+    ellipsoids = rho * sum(model.geom_fluid[g, 6] for g in fluid)
     say(f"\nadded mass: the arm is {total_mass(spec) * 1e3:.0f} g and displaces {volume * 1e6:.0f} cm^3 "
-        f"({spec.medium.density * volume * 1e3:.0f} g of water); strip theory gives {strip * 1e3:.0f} g of added "
-        f"mass for sideways motion. MuJoCo 4.0.1 applies none of it (its ellipsoid model drops the "
-        f"-m_A dv/dt term), so the simulated inertial load is that of the arm alone.")
-
-    def strip(model):
-        add_strip_added_mass(model, arm_strip_added_mass(spec, model))
-
-    f0, z0 = first_bending_mode(spec)
-    f1, z1 = first_bending_mode(spec, strip)
-    say(f"first bending mode in the stroke plane (free swing after release from 30 kPa): {f0:.2f} Hz, damping "
-        f"ratio {z0:.2f}; with the strip added mass: {f1:.2f} Hz, {z1:.2f}. The strokes at 0.3-0.5 Hz drive the "
-        f"arm at {0.3 / f0:.2f}-{0.5 / f0:.2f} of its first mode ({0.3 / f1:.2f}-{0.5 / f1:.2f} with added mass).")
+        f"({rho * volume * 1e3:.0f} g of water); strip theory gives {strip * 1e3:.0f} g of added mass for sideways "
+        f"motion ({(strip - tip) * 1e3:.0f} g hull, {tip * 1e3:.0f} g gripper). MuJoCo 4.0.1 applies none of it (its "
+        f"ellipsoid model drops the -m_A dv/dt term; its ellipsoids would carry {ellipsoids * 1e3:.0f} g sideways, "
+        f"{ellipsoids / strip:.0%} of the strip value); the core carries the strip value "
+        f"(medium.added_mass, {'on' if spec.medium.added_mass else 'off'} here).")
+    f1, z1 = first_bending_mode(with_added_mass(spec, True))
+    f0, z0 = first_bending_mode(with_added_mass(spec, False))
+    say(f"first bending mode in the stroke plane (free swing after release from 30 kPa): {f1:.2f} Hz, damping "
+        f"ratio {z1:.2f} with the added mass; {f0:.2f} Hz, {z0:.2f} without (MuJoCo as is). The strokes at "
+        f"0.3-0.5 Hz drive the arm at {0.3 / f1:.2f}-{0.5 / f1:.2f} of its first mode ({0.3 / f0:.2f}-{0.5 / f0:.2f} "
+        f"without).")
 
 
 def main() -> None:
@@ -297,9 +288,9 @@ def main() -> None:
     if args.quick:
         task = task.replace(strokes=dataclasses.replace(task.strokes, trials=2),
                             towing=dataclasses.replace(task.towing, speeds=(0.0, 0.3), trials=2))
-    spec = load_arm(task.arm)
+    spec = task.arm_spec()
     say(f"mjsoft bench_hydro: {spec.name}, {task.strokes.trials} trials per cell, profile {task.strokes.profile}, "
-        f"added mass {task.added_mass}, seed {task.seed}; MuJoCo {mujoco.__version__}")
+        f"added mass {'on' if spec.medium.added_mass else 'off'}, seed {task.seed}; MuJoCo {mujoco.__version__}")
     wall = time.perf_counter()
     progress_every = max(1, task.strokes.trials)
     count = {"n": 0}

@@ -30,6 +30,9 @@ How a stroke is made (every choice is stated here and in docs/hydrodynamics.md):
   zeroed force and torque vectors over the stroke cycles. The raw (unzeroed) peaks and the
   "dynamic" peaks (the reading less the weight and buoyancy of the arm in its current shape,
   i.e. inertia and fluid only) are kept beside them.
+- Water: the core's model of it, for the soft and the rigid arm alike (MuJoCo's ellipsoid fluid
+  forces, buoyancy, and the strip-theory added mass that MuJoCo's model leaves out, switched by
+  the arm's medium.added_mass, on by default); the task's `added_mass` overrides that switch.
 - Trials: each trial is the arm perturbed by mjsoft.variation.randomize within the task's
   bounds (run-to-run spread), seeded from the task seed and the cell (numpy SeedSequence with a
   spawn key of the cell's values), so a cell gives the same bits alone or inside a bigger grid.
@@ -50,9 +53,9 @@ from typing import Callable
 import mujoco
 import numpy as np
 
-from mjsoft.layout import arm_layout
+from mjsoft.layout import BodyLayout, Component, tube_inertia
 from mjsoft.logs import LogWriter, Recorder
-from mjsoft.model import GRAVITY, add_welded_base, arm_mjcf, pointing_quat
+from mjsoft.model import GRAVITY, add_welded_base, arm_mjcf, pointing_quat, set_inertial
 from mjsoft.reference import load_arm
 from mjsoft.sim import ArmSim, Wrench, weld_wrench
 from mjsoft.spec import ArmSpec, SegmentSpec, SpecError, choice, from_table, quantity
@@ -174,7 +177,9 @@ class RigidArmSpec:
 class HydroTask:
     arm: str = "spatial-2seg"
     seed: int = 2024
-    added_mass: str = "omitted"  # "omitted" (MuJoCo as is) or "strip" (see add_strip_added_mass)
+    # True / False: the strip-theory added mass on or off for both arms (the arm spec's
+    # medium.added_mass overridden); None: as the arm's spec says (the core's default: on).
+    added_mass: bool | None = None
     calibration_levels: int = 9
     strokes: StrokeTask = field(default_factory=StrokeTask)
     towing: TowingTask = field(default_factory=TowingTask)
@@ -184,16 +189,21 @@ class HydroTask:
     def __post_init__(self):
         if not isinstance(self.seed, int) or isinstance(self.seed, bool) or self.seed < 0:
             raise SpecError(f"seed: must be a whole number >= 0, got {self.seed!r}")
-        if self.added_mass not in ADDED_MASS_MODELS:
-            raise SpecError(f"added_mass: must be one of {', '.join(ADDED_MASS_MODELS)}, got {self.added_mass!r}")
+        if self.added_mass is not None and not isinstance(self.added_mass, bool):
+            raise SpecError(f"added_mass: expected true or false, got {self.added_mass!r}")
         if not isinstance(self.calibration_levels, int) or self.calibration_levels < 3:
             raise SpecError(f"calibration_levels: must be a whole number >= 3, got {self.calibration_levels!r}")
 
     def replace(self, **changes) -> "HydroTask":
         return dataclasses.replace(self, **changes)
 
+    def arm_spec(self, spec: ArmSpec | None = None) -> ArmSpec:
+        """The task's arm (or `spec`), with the task's added-mass choice where it makes one."""
+        spec = spec if spec is not None else load_arm(self.arm)
+        if self.added_mass is None or spec.medium.added_mass == self.added_mass:
+            return spec
+        return spec.replace(medium=dataclasses.replace(spec.medium, added_mass=self.added_mass))
 
-ADDED_MASS_MODELS = ("omitted", "strip")
 _TABLES = {"strokes": StrokeTask, "towing": TowingTask, "rigid": RigidArmSpec, "variation": Variation}
 
 
@@ -206,11 +216,14 @@ def task_from_dict(data: dict) -> HydroTask:
             raise SpecError(f"{key}: unknown field" + (f" (did you mean {hint[0]!r}?)" if hint
                                                        else f" (known: {', '.join(allowed)})"))
     kwargs = {}
-    for key in ("arm", "added_mass"):
-        if key in data:
-            if not isinstance(data[key], str):
-                raise SpecError(f"{key}: expected a string, got {data[key]!r}")
-            kwargs[key] = data[key]
+    if "arm" in data:
+        if not isinstance(data["arm"], str):
+            raise SpecError(f"arm: expected a string, got {data['arm']!r}")
+        kwargs["arm"] = data["arm"]
+    if "added_mass" in data:
+        if not isinstance(data["added_mass"], bool):
+            raise SpecError(f"added_mass: expected true or false, got {data['added_mass']!r}")
+        kwargs["added_mass"] = data["added_mass"]
     for key in ("seed", "calibration_levels"):
         if key in data:
             if isinstance(data[key], bool) or not isinstance(data[key], int):
@@ -348,7 +361,7 @@ def _half_cosine(x: float) -> float:
 
 
 def calibrate(spec: ArmSpec, strokes: StrokeTask, levels: int = 9, ramp: float = 3.0, hold: float = 3.0,
-              average: float = 2.0, model_hook: Callable[[mujoco.MjModel], None] | None = None) -> StrokeCalibration:
+              average: float = 2.0) -> StrokeCalibration:
     """Measure the static tip offset at `levels` stroke pressures from 0 to the rating, each side.
 
     Pressure goes up level by level with a slow half-cosine ramp, a hold, and the offset averaged
@@ -360,7 +373,7 @@ def calibrate(spec: ArmSpec, strokes: StrokeTask, levels: int = 9, ramp: float =
     pressures = np.linspace(0.0, rating, levels)
     sides = []
     for sign in (1.0, -1.0):
-        sim = _arm_sim(spec, model_hook)
+        sim = ArmSim(spec)
         sim.reset(settle=True)
         rest = sim.tip_pose()[0]
         dt = sim.model.opt.timestep
@@ -383,63 +396,6 @@ def calibrate(spec: ArmSpec, strokes: StrokeTask, levels: int = 9, ramp: float =
                             f"({', '.join(f'{v * 1e3:.1f}' for v in offsets)} mm); cannot calibrate the stroke")
         sides.append(offsets)
     return StrokeCalibration(pressures, sides[0], sides[1])
-
-
-# --- added mass --------------------------------------------------------------------------------
-
-
-def add_strip_added_mass(model: mujoco.MjModel, bodies: list[tuple[int, float]]) -> None:
-    """Give bodies the added mass that MuJoCo's ellipsoid fluid model leaves out (in place).
-
-    MuJoCo 4.0.1 applies only the velocity terms of the added-mass force: engine_passive.c calls
-    mj_addedMassForces with no acceleration, so the -m_A dv/dt term of its documentation is never
-    applied and a body accelerates through water as if in air (tests/test_hydro.py measures it).
-    `bodies` is (body id, added mass in kg). The mass is added isotropically (MuJoCo's body
-    mass is a scalar), so the axial added mass of slender bodies is overstated; inertia is scaled
-    with the mass; gravcomp is raised so that weight less buoyancy is unchanged.
-    """
-    for body, added in bodies:
-        mass = model.body_mass[body]
-        net = mass * (1.0 - model.body_gravcomp[body])
-        model.body_mass[body] = mass + added
-        model.body_inertia[body] *= (mass + added) / mass
-        model.body_gravcomp[body] = 1.0 - net / (mass + added)
-    data = mujoco.MjData(model)
-    mujoco.mj_setConst(model, data)
-
-
-def arm_strip_added_mass(spec: ArmSpec, model: mujoco.MjModel) -> list[tuple[int, float]]:
-    """Strip theory per body: rho * pi * r^2 per length of its cylindrical body and dead sections
-    (or of its tubes on arms without a body), the 2D added mass of a cylinder moving sideways;
-    and rho V / 2 for a spherical tip payload (a sphere's added mass in potential flow)."""
-    rho = spec.medium.density
-    out = []
-    for lay in arm_layout(spec):
-        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, lay.name)
-        hull = [c for c in lay.components if c.kind in ("body", "dead") and c.shape == "cylinder"]
-        if not hull:
-            hull = [c for c in lay.components if c.kind == "tube"]
-        added = sum(rho * math.pi * c.size[0] ** 2 * c.size[1] for c in hull)
-        added += sum(rho * c.volume / 2 for c in lay.components if c.kind == "tip")
-        out.append((body, added))
-    return out
-
-
-def _arm_sim(spec: ArmSpec, model_hook=None) -> ArmSim:
-    sim = ArmSim(spec)
-    if model_hook is not None:
-        model_hook(sim.model)
-        sim.reset()
-    return sim
-
-
-def arm_model_hook(spec: ArmSpec, added_mass: str):
-    if added_mass == "omitted":
-        return None
-
-    def hook(model):
-        add_strip_added_mass(model, arm_strip_added_mass(spec, model))
-    return hook
 
 
 # --- the reading -----------------------------------------------------------------------------
@@ -512,7 +468,7 @@ def target_offset(t: float, amplitude: float, frequency: float, profile: str) ->
 
 
 def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask, amplitude: float,
-              frequency: float, current: np.ndarray | None = None, model_hook=None,
+              frequency: float, current: np.ndarray | None = None,
               log_opener: Callable[[ArmSim], "TrialLog"] | None = None) -> Trial:
     """Rest (transducer zeroed), approach the start point, hold, then `strokes.cycles` stroke cycles.
 
@@ -521,7 +477,7 @@ def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask
     """
     wall = time.perf_counter()
     plane = stroke_plane(spec, strokes)
-    sim = _arm_sim(spec, model_hook)
+    sim = ArmSim(spec)
     m, d = sim.model, sim.data
     m.opt.wind[:] = 0.0
     sim.reset(settle=True)
@@ -642,8 +598,8 @@ def _quiet(_: str) -> None:
 def run_strokes(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, progress: Progress = _quiet,
                 logs: "TrialLogs | None" = None) -> list[StrokeCell]:
     """Every amplitude at every frequency, `strokes.trials` seeded trials each."""
+    spec = task.arm_spec(spec)
     st = task.strokes
-    hook_for = _hooks(task)
     cells = []
     total = len(st.amplitudes) * len(st.frequencies) * st.trials
     done = 0
@@ -654,7 +610,7 @@ def run_strokes(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, 
                 arm = randomize(spec, trial_seed(task, STROKES, (a, f), k), task.variation)
                 opener = _opener(logs, task, arm, f"stroke-f{f * 1e3:.0f}mHz-A{a * 1e3:.0f}mm-t{k}",
                                  {"experiment": "strokes", "amplitude_m": a, "frequency_hz": f, "trial": k})
-                trial = run_trial(arm, calibration, st, a, f, model_hook=hook_for(arm), log_opener=opener)
+                trial = run_trial(arm, calibration, st, a, f, log_opener=opener)
                 trials.append(trial)
                 done += 1
                 progress(f"[{done}/{total}] stroke {f:g} Hz, {a * 1e3:g} mm, trial {k + 1}: "
@@ -674,9 +630,9 @@ def current_direction(strokes: StrokeTask, towing: TowingTask) -> np.ndarray:
 def run_towing(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, progress: Progress = _quiet,
                logs: "TrialLogs | None" = None) -> list[TowingCell]:
     """The arm undulating in a uniform current (Galilean: towing it through still water)."""
+    spec = task.arm_spec(spec)
     tw = task.towing
     direction = current_direction(task.strokes, tw)
-    hook_for = _hooks(task)
     cells = []
     total = len(tw.speeds) * tw.trials
     done = 0
@@ -688,17 +644,13 @@ def run_towing(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, p
             opener = _opener(logs, task, arm, f"towing-{u * 1e3:.0f}mmps-t{k}",
                              {"experiment": "towing", "speed_m_s": u, "trial": k})
             trial = run_trial(arm, calibration, task.strokes, tw.amplitude, tw.frequency, current=u * direction,
-                              model_hook=hook_for(arm), log_opener=opener)
+                              log_opener=opener)
             trials.append(trial)
             done += 1
             progress(f"[{done}/{total}] towing {u:g} m/s, trial {k + 1}: drag {np.array(trial.mean_force) @ direction:.3f} N, "
                      f"force {trial.force:.3f} N, torque {trial.torque:.4f} N m ({trial.wall_time:.1f} s)")
         cells.append(TowingCell(u, tuple(float(v) for v in direction), tuple(trials)))
     return cells
-
-
-def _hooks(task: HydroTask):
-    return lambda arm: arm_model_hook(arm, task.added_mass)
 
 
 def _opener(logs, task, arm, name, config):
@@ -743,9 +695,23 @@ RIGID_LINK = "rigid_link"
 RIGID_HINGE = "rigid_hinge"
 
 
+def rigid_link_layout(rigid: RigidArmSpec) -> BodyLayout:
+    """The rigid link as the core lays out a body: one solid cylinder of the arm's mass, its hull.
+
+    So the rigid arm gets its mass, added mass and buoyancy by the core's one rule
+    (mjsoft.model.set_inertial), as every body of the soft arm does.
+    """
+    r, length = rigid.diameter / 2, rigid.length
+    solid = Component("body", rigid.mass, np.array([0.0, 0.0, length / 2]), tube_inertia(rigid.mass, r, 0.0, length),
+                      math.pi * r**2 * length, "cylinder", (r, length))
+    return BodyLayout(RIGID_LINK, 0.0, -1, components=[solid])
+
+
 def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) -> mujoco.MjSpec:
     """A solid cylinder of the given mass hanging from a welded mount (the arms' base and sensor),
-    on a hinge whose rotation moves its tip along the stroke direction, driven by a stiff servo."""
+    on a hinge whose rotation moves its tip along the stroke direction, driven by a stiff servo.
+    In water it carries its buoyancy and, where `spec.medium.added_mass`, the strip-theory added
+    mass, by the same rule as the soft arm's bodies."""
     m = mujoco.MjSpec()
     m.modelname = "rigid-arm"
     m.compiler.degree = False
@@ -781,21 +747,15 @@ def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) ->
     # Rotating by +theta about (arm axis x stroke direction) moves the tip towards +direction.
     axis = rot.reshape(3, 3).T @ np.cross(arm_axis, direction)
     link.add_joint(name=RIGID_HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis))
-    link.explicitinertial = True
-    link.mass = rigid.mass
-    link.ipos = [0, 0, length / 2]
-    ixx = rigid.mass * (3 * r**2 + length**2) / 12
-    link.inertia = [ixx, ixx, rigid.mass * r**2 / 2]
-    volume = math.pi * r**2 * length
-    if spec.gravity:
-        link.gravcomp = spec.medium.density * volume / rigid.mass
+    set_inertial(link, rigid_link_layout(rigid), spec.medium, spec.gravity)
     geom = link.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, length / 2, 0], pos=[0, 0, length / 2],
                          mass=0.0, density=0.0, rgba=[0.5, 0.5, 0.55, 1])
     geom.fluid_ellipsoid = 1.0
     link.add_site(name="tip", pos=[0, 0, length])
-    # Stiff servo (critically damped at servo_bandwidth about the pivot), with the reference
-    # velocity fed forward: the path is followed closely and the wrench is that of the real motion.
-    inertia_pivot = rigid.mass * (r**2 / 4 + length**2 / 3)
+    # Stiff servo (critically damped at servo_bandwidth about the pivot, for the inertia the link
+    # carries, added mass included), with the reference velocity fed forward: the path is followed
+    # closely and the wrench is that of the real motion.
+    inertia_pivot = link.fullinertia[0] + link.mass * (length / 2) ** 2
     omega = 2 * math.pi * rigid.servo_bandwidth
     kp, kv = inertia_pivot * omega**2, 2 * inertia_pivot * omega
     pos = m.add_actuator(name="angle", target=RIGID_HINGE, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -810,7 +770,7 @@ def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) ->
 class RigidArmSim:
     """The rigid arm, its servo commands and the same base wrench reading as ArmSim."""
 
-    def __init__(self, rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask, added_mass: str = "omitted"):
+    def __init__(self, rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask):
         self.rigid, self.spec = rigid, spec
         self.model = rigid_arm_mjspec(rigid, spec, strokes).compile()
         m = self.model
@@ -821,9 +781,6 @@ class RigidArmSim:
         self._hinge_dof = m.jnt_dofadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, RIGID_HINGE)]
         self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tip")
         self.mount = np.array(spec.base.position)
-        if added_mass == "strip":
-            r = rigid.diameter / 2
-            add_strip_added_mass(m, [(self._link, spec.medium.density * math.pi * r**2 * rigid.length)])
         self.data = mujoco.MjData(m)
         mujoco.mj_forward(m, self.data)
 
@@ -864,14 +821,14 @@ def rigid_path(amplitude: float, frequency: float, length: float, t: np.ndarray)
     return angle, speed / (length * np.cos(angle))
 
 
-def run_rigid_trial(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask, amplitude: float, frequency: float,
-                    added_mass: str = "omitted") -> Trial:
+def run_rigid_trial(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask, amplitude: float,
+                    frequency: float) -> Trial:
     """The rigid arm on the programmed stroke (zeroed hanging at rest, held at the start, then
     `strokes.cycles` cycles), read the same way as the soft arm."""
     wall = time.perf_counter()
     if amplitude / 2 >= rigid.length:
         raise SpecError(f"rigid.length: a {rigid.length:g} m arm cannot reach {amplitude / 2:g} m either side")
-    sim = RigidArmSim(rigid, spec, strokes, added_mass)
+    sim = RigidArmSim(rigid, spec, strokes)
     sim.hold(0.0, 1.0)
     zero = sim.base_wrench()
     h = sim.model.opt.timestep
@@ -895,12 +852,13 @@ def run_rigid_trial(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask, amp
 
 def run_rigid(task: HydroTask, spec: ArmSpec, progress: Progress = _quiet) -> list[RigidCell]:
     """Every stroke cell with the rigid arm (prescribed motion: one trial, nothing to vary)."""
+    spec = task.arm_spec(spec)
     st = task.strokes
     cells = []
     total = len(st.amplitudes) * len(st.frequencies)
     for f in st.frequencies:
         for a in st.amplitudes:
-            trial = run_rigid_trial(task.rigid, spec, st, a, f, task.added_mass)
+            trial = run_rigid_trial(task.rigid, spec, st, a, f)
             cells.append(RigidCell(a, f, trial))
             progress(f"[{len(cells)}/{total}] rigid arm {f:g} Hz, {a * 1e3:g} mm: force {trial.force:.3f} N, "
                      f"torque {trial.torque:.3f} N m ({trial.wall_time:.1f} s)")
@@ -909,12 +867,12 @@ def run_rigid(task: HydroTask, spec: ArmSpec, progress: Progress = _quiet) -> li
 
 def run_experiment(task: HydroTask, spec: ArmSpec | None = None, *, strokes: bool = True, towing: bool = True,
                    rigid: bool = True, progress: Progress = _quiet, logs: TrialLogs | None = None) -> HydroResult:
-    """Calibrate the stroke on the nominal arm, then run the parts asked for."""
-    spec = spec if spec is not None else load_arm(task.arm)
+    """Calibrate the stroke on the nominal arm (the task's, or `spec`, with the task's added-mass
+    choice), then run the parts asked for."""
+    spec = task.arm_spec(spec)
     progress(f"calibrating the stroke of {spec.name} ({task.calibration_levels} pressures each side)")
     wall = time.perf_counter()
-    calibration = calibrate(spec, task.strokes, task.calibration_levels,
-                            model_hook=arm_model_hook(spec, task.added_mass))
+    calibration = calibrate(spec, task.strokes, task.calibration_levels)
     progress(f"reach at {pressure_rating(spec) / 1e3:g} kPa: {calibration.plus[-1] * 1e3:.1f} mm / "
              f"{calibration.minus[-1] * 1e3:.1f} mm either side ({time.perf_counter() - wall:.1f} s)")
     result = HydroResult(task, spec, calibration)
@@ -1077,7 +1035,7 @@ def plot_strokes(result: HydroResult, path: str | Path) -> Path:
         ax.legend(fontsize=8)
     st = result.task.strokes
     fig.suptitle(f"{result.spec.name}, point-to-point strokes in water: {st.profile} profile, added mass "
-                 f"{result.task.added_mass}\nzeroed at rest; mean +- std of {st.trials} trials; squares: 004",
+                 f"{'on' if result.spec.medium.added_mass else 'off'}\nzeroed at rest; mean +- std of {st.trials} trials; squares: 004",
                  fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -1091,4 +1049,4 @@ def plot_strokes(result: HydroResult, path: str | Path) -> Path:
 __all__ = ["HydroTask", "StrokeTask", "TowingTask", "RigidArmSpec", "load_task", "run_experiment",
            "calibrate", "run_trial", "run_strokes", "run_towing", "run_rigid", "stroke_table", "towing_table",
            "rigid_table", "result_json", "plot_strokes", "PAPER_STROKES", "paper_figures",
-           "add_strip_added_mass", "static_wrench", "RigidArmSim"]
+           "static_wrench", "RigidArmSim", "rigid_link_layout"]

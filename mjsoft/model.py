@@ -24,7 +24,7 @@ import numpy as np
 
 from mjsoft.actuator import gain_parameters
 from mjsoft.layout import BodyLayout, actuator_xy, arm_layout, body_name
-from mjsoft.spec import ArmSpec, SegmentSpec
+from mjsoft.spec import ArmSpec, MediumSpec, SegmentSpec
 
 GRAVITY = 9.80665  # m/s^2, standard gravity
 
@@ -116,7 +116,7 @@ def arm_mjspec(spec: ArmSpec) -> mujoco.MjSpec:
         else:
             body = parent.add_body(name=lay.name, pos=[0.0, 0.0, lay.origin_z - parent_z])
             _add_joints(body, spec, lay)
-        _set_inertial(body, lay, spec)
+        set_inertial(body, lay, spec.medium, spec.gravity)
         _add_geoms_and_sites(body, spec, lay)
         mjbodies[lay.name] = body
         parent, parent_z = body, lay.origin_z
@@ -220,18 +220,24 @@ def _add_joints(body, spec: ArmSpec, lay: BodyLayout) -> None:
                        stiffness=stiff_bend, damping=damping)
 
 
-def _set_inertial(body, lay: BodyLayout, spec: ArmSpec) -> None:
+def set_inertial(body, lay: BodyLayout, medium: MediumSpec, gravity: bool) -> None:
+    """Give an MjSpec body the mass, inertia, added mass and buoyancy of its layout.
+
+    The one rule for every body in water (the arms here, the rigid comparison arm of
+    mjsoft.hydro): mass and inertia of the layout's components about their COM; plus, where
+    `medium.added_mass`, the strip-theory added mass `lay.added_mass(rho)`; plus buoyancy.
+    """
     mass = lay.mass
     if mass <= 0:
         raise ValueError(f"body {lay.name}: has no mass; give its plate or actuator a density")
     com = lay.com()
     inertia = lay.inertia_about_com()
-    rho = spec.medium.density
+    rho = medium.density
     # Added mass: MuJoCo's ellipsoid fluid model applies only the velocity terms of the added-mass
     # force, never -m_A dv/dt, so a body accelerates through water as if through air. The body
     # carries the strip-theory added mass instead, at its COM (translation only: MuJoCo's body
     # mass is a scalar, so the axial added mass of these slender pieces is overstated).
-    added = lay.added_mass(rho) if spec.medium.added_mass else 0.0
+    added = lay.added_mass(rho) if medium.added_mass else 0.0
     body.explicitinertial = True
     body.mass = mass + added
     body.ipos = list(com - [0, 0, lay.origin_z])
@@ -239,7 +245,7 @@ def _set_inertial(body, lay: BodyLayout, spec: ArmSpec) -> None:
     # Buoyancy: the medium pushes up with rho V g; gravcomp cancels that share of gravity, and all
     # of the added mass's, so the body weighs (m - rho V) g. It acts at the COM rather than the
     # centre of volume; they differ by the plates' offset from the tubes, which is neglected.
-    if spec.gravity:
+    if gravity:
         body.gravcomp = (rho * lay.volume + added) / (mass + added)
 
 

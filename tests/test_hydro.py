@@ -13,11 +13,10 @@ import pytest
 
 from conftest import ROOT, reference
 from mjsoft.cli import main
-from mjsoft.hydro import (HydroTask, RigidArmSim, RigidArmSpec, StrokeTask, TowingTask, add_strip_added_mass,
-                          arm_strip_added_mass, bending_weights, calibrate, current_direction, load_task,
-                          paper_figures, rigid_path, run_strokes, run_towing, static_wrench, stroke_plane,
-                          task_from_dict, trial_seed)
-from mjsoft.layout import total_mass, total_volume
+from mjsoft.hydro import (RIGID_LINK, HydroTask, RigidArmSim, RigidArmSpec, StrokeTask, TowingTask, bending_weights,
+                          calibrate, current_direction, load_task, paper_figures, rigid_path, run_strokes, run_towing,
+                          static_wrench, stroke_plane, task_from_dict, trial_seed)
+from mjsoft.layout import arm_layout, total_mass, total_volume
 from mjsoft.logs import LogReader
 from mjsoft.model import BASE_BODY, GRAVITY
 from mjsoft.sim import ArmSim
@@ -29,6 +28,10 @@ STROKES = StrokeTask()
 
 def vacuum(spec):
     return spec.replace(medium=dataclasses.replace(spec.medium, density=0.0, viscosity=0.0))
+
+
+def without_added_mass(spec):
+    return spec.replace(medium=dataclasses.replace(spec.medium, added_mass=False))
 
 
 def with_current(spec, current):
@@ -56,33 +59,37 @@ def initial_acceleration(model, force):
 
 
 def test_mujoco_leaves_out_the_added_mass_acceleration_term():
-    # Potential flow: a sphere accelerating in water carries half its displaced water with it,
-    # a = F / (m + rho V / 2). MuJoCo's ellipsoid model applies no -m_A dv/dt term: a = F / m.
+    # Why the core carries an added mass of its own (mjsoft.model.set_inertial): potential flow
+    # says a sphere accelerating in water carries half its displaced water with it,
+    # a = F / (m + rho V / 2), but MuJoCo's ellipsoid model applies no -m_A dv/dt term: a = F / m.
     model = mujoco.MjModel.from_xml_string(FREE_SPHERE.format(g=0))
     volume = 4 / 3 * math.pi * 0.05**3
     assert initial_acceleration(model, 1.0) == pytest.approx(1.0, rel=1e-3)
     assert 1.0 / (1.0 + 500 * volume) < 0.8  # what potential flow says: 21 % less
 
 
-def test_strip_added_mass_adds_inertia_and_keeps_weight_less_buoyancy():
-    model = mujoco.MjModel.from_xml_string(FREE_SPHERE.format(g=-GRAVITY))
-    model.body_gravcomp[1] = 0.3
-    net_before = model.body_mass[1] * (1 - model.body_gravcomp[1])
-    add_strip_added_mass(model, [(1, 0.25)])
-    assert model.body_mass[1] * (1 - model.body_gravcomp[1]) == pytest.approx(net_before, rel=1e-12)
-    model.opt.gravity[:] = 0
-    assert initial_acceleration(model, 1.0) == pytest.approx(1.0 / 1.25, rel=1e-3)
-
-
-def test_strip_added_mass_of_the_spatial_arm_is_the_displaced_hull():
-    spec = reference(SPATIAL)
-    sim = ArmSim(spec)
-    added = sum(m for _, m in arm_strip_added_mass(spec, sim.model))
-    seg = spec.segments[0]
-    hull = sum(math.pi * (s.body.diameter / 2) ** 2 * (s.length + s.dead_length) for s in spec.segments)
-    tip = spec.tip.volume / 2 if spec.tip is not None else 0.0  # a sphere carries half its volume
-    assert added == pytest.approx(spec.medium.density * (hull + tip), rel=1e-9)
-    assert seg.body.diameter == pytest.approx(0.034)
+def test_rigid_arm_carries_the_strip_added_mass_and_weighs_its_net_weight():
+    # The rigid link gets the soft arm's rule: + rho pi r^2 L (a cylinder in cross flow) at its
+    # COM, gravcomp raised so that it still weighs (m - rho V) g. Swung from rest about the pivot
+    # by a torque tau (servo off, no gravity), it turns at tau / (I_c + (m + m_A) (L/2)^2).
+    rigid = RigidArmSpec()
+    r, length = rigid.diameter / 2, rigid.length
+    volume = math.pi * r**2 * length
+    i_c = rigid.mass * (3 * r**2 + length**2) / 12
+    for spec, added in ((reference(SPATIAL), 1000.0 * volume), (without_added_mass(reference(SPATIAL)), 0.0)):
+        model = rigid_in(spec, rigid).model
+        link = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, RIGID_LINK)
+        assert model.body_mass[link] == pytest.approx(rigid.mass + added, rel=1e-12)
+        assert model.body_mass[link] * (1 - model.body_gravcomp[link]) == pytest.approx(
+            rigid.mass - 1000.0 * volume, rel=1e-12)
+        model.opt.gravity[:] = 0
+        model.actuator_gainprm[:] = model.actuator_biasprm[:] = 0  # servo off
+        data = mujoco.MjData(model)
+        data.qfrc_applied[model.jnt_dofadr[model.body_jntadr[link]]] = 0.01  # N m
+        for _ in range(10):
+            mujoco.mj_step(model, data)
+        rate = data.qvel[model.jnt_dofadr[model.body_jntadr[link]]]
+        assert rate / data.time == pytest.approx(0.01 / (i_c + (rigid.mass + added) * length**2 / 4), rel=2e-3)
 
 
 def rigid_in(spec, rigid=RigidArmSpec(), strokes=STROKES):
@@ -161,7 +168,9 @@ def test_rigid_arm_held_tilted_reads_its_weight_less_buoyancy_times_lever():
     net = (rigid.mass - spec.medium.density * math.pi * (rigid.diameter / 2) ** 2 * rigid.length) * GRAVITY
     sim.hold(0.3, 1.0)
     wrench = sim.base_wrench()
-    assert wrench.force == pytest.approx([0, 0, -net], abs=1e-6 * net)
+    # To 10 ppm: the weld's iterative solve leaves a jitter of up to about 3e-5 N in the reading
+    # of a held arm (measured over 3 s of holding, with and without added mass).
+    assert wrench.force == pytest.approx([0, 0, -net], abs=1e-5 * net)
     # r x F with the centre of buoyancy and mass at L/2 along the tilted link, F = (0, 0, -net).
     assert wrench.torque[1] == pytest.approx(net * rigid.length / 2 * math.sin(sim.angle), rel=1e-4)
     assert sim.tip_position()[0] > 0.05  # a positive angle moves the tip along +x, the stroke direction
@@ -191,7 +200,7 @@ def test_moving_soft_arm_base_wrench_is_its_momentum_change():
     # At 0.5 ms. At the spec's 2 ms the vertical force departs from the momentum balance by 5 % of
     # the peak under this fast axial pumping: the reading comes from the forward pass, and Euler
     # integrates the stiff Kelvin-Voigt damping of the plates implicitly (the error scales with
-    # step x damping). The strokes' peaks move by < 0.5 % between 2 and 0.5 ms.
+    # step x damping). The strokes' peaks move by up to 2 % between 2 and 0.5 ms.
     spec = vacuum(reference(SPATIAL))
     spec = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=0.0005))
     sim = ArmSim(spec)
@@ -307,44 +316,51 @@ def test_towing_drag_points_downstream(calibration):
     drag = cell.drag()[0]
     assert drag > 0.1
     # The stroke is symmetric across the current: no mean force along the stroke. (There is a
-    # mean vertical force: the plate discs inside the body act as wings once the arm trails;
-    # see docs/hydrodynamics.md.)
+    # mean vertical force, downward: the hull's short, fat ellipsoids act as tilted plates once
+    # the arm trails; see docs/hydrodynamics.md.)
     assert abs(mean[0]) < 0.1 * drag
 
 
-def test_strip_added_mass_lowers_the_arms_first_bending_mode():
-    # Heavier in its inertia, not in its weight: the statics stay, the swing slows by about
-    # sqrt((m + m_A) / m) (m_A / m = 1.0 for this arm: it is nearly all hull).
+def test_added_mass_slows_the_arms_first_bending_mode_as_rayleigh_says():
+    # Heavier in its inertia, not in its weight: the statics stay and the stiffness too, so the
+    # period grows as the square root of the modal mass. Rayleigh's quotient with the static bent
+    # shape u_i of each body's COM as the trial mode: T_A / T = sqrt(sum (m_i + a_i) u_i^2 /
+    # sum m_i u_i^2). (Not sqrt((m + m_A) / m) = 1.42: the 58 g gripper at the tip, where the mode
+    # moves most, carries only 26 g of added mass.)
     spec = reference(SPATIAL)
     plane = stroke_plane(spec, STROKES)
 
-    def half_period(hook=None):
-        sim = ArmSim(spec)
-        if hook is not None:
-            hook(sim.model)
-            sim.reset()
+    def swing(arm):
+        """Static tip offset and COM displacements at 30 kPa, then the free swing's period."""
+        sim = ArmSim(arm)
         sim.reset(settle=True)
-        rest = sim.tip_pose()[0]
+        rest, rest_com = sim.tip_pose()[0], sim.data.xipos.copy()
         sim.set_pressures(plane.pressures(30e3))
         sim.run(10.0)
-        samples = []
+        tips, coms = [], []
         for _ in range(60):  # average out what is left of the ringing
             sim.run(0.05)
-            samples.append((sim.tip_pose()[0] - rest) @ plane.direction)
-        still = np.mean(samples)
+            tips.append((sim.tip_pose()[0] - rest) @ plane.direction)
+            coms.append(sim.data.xipos.copy())
         sim.set_pressures(plane.pressures(0.0))
         offsets = []
         for _ in range(1500):
             sim.step()
             offsets.append((sim.tip_pose()[0] - rest) @ plane.direction)
         crossings = np.flatnonzero(np.diff(np.sign(offsets)))
-        return still, 2 * np.mean(np.diff(crossings[:5])) * sim.model.opt.timestep
+        period = 2 * np.mean(np.diff(crossings[:5])) * sim.model.opt.timestep
+        return np.mean(tips), np.mean(coms, axis=0) - rest_com, period
 
-    still, period = half_period()
-    still_am, period_am = half_period(lambda m: add_strip_added_mass(m, arm_strip_added_mass(spec, m)))
+    still, shape, period = swing(without_added_mass(spec))
+    still_am, _, period_am = swing(spec)
     assert still_am == pytest.approx(still, rel=0.02)
-    ratio = math.sqrt(1 + sum(a for _, a in arm_strip_added_mass(spec, ArmSim(spec).model)) / total_mass(spec))
-    assert period_am / period == pytest.approx(ratio, rel=0.1)
+    layouts = arm_layout(spec)
+    mass = np.array([0.0] + [lay.mass for lay in layouts])  # body 0 is the world
+    added = np.array([0.0] + [lay.added_mass(spec.medium.density) for lay in layouts])
+    u2 = np.sum(shape**2, axis=1)
+    rayleigh = math.sqrt(np.sum((mass + added) * u2) / np.sum(mass * u2))
+    assert rayleigh > 1.2
+    assert period_am / period == pytest.approx(rayleigh, rel=0.03)
 
 
 # --- the task file and the command line ------------------------------------------------------
@@ -361,6 +377,17 @@ def test_task_file_loads_with_units():
     assert task.variation.mass == 0.0
 
 
+def test_the_tasks_added_mass_switches_the_cores_for_the_arm():
+    spec = reference(SPATIAL)
+    assert spec.medium.added_mass  # the core's default
+    task = load_task()
+    assert task.added_mass is None and task.arm_spec(spec) is spec  # the arm's own setting holds
+    off = task_from_dict({"added_mass": False}).arm_spec(spec)
+    assert not off.medium.added_mass
+    assert ArmSim(off).model.body_mass.sum() == pytest.approx(total_mass(spec), rel=1e-9)
+    assert HydroTask(added_mass=True).arm_spec(off).medium.added_mass
+
+
 @pytest.mark.parametrize("data, message", [
     ({"strokes": {"amplitudes": ["-5 mm"]}}, r"strokes.amplitudes\[0\]: must be > 0"),
     ({"strokes": {"trials": 2.5}}, "strokes.trials: must be a whole number"),
@@ -369,7 +396,7 @@ def test_task_file_loads_with_units():
     ({"strokes": {"amplitude": ["5 mm"]}}, "strokes.amplitude: unknown field .did you mean 'amplitudes'"),
     ({"towng": {}}, "towng: unknown field .did you mean 'towing'"),
     ({"seed": "one"}, "seed: expected a whole number"),
-    ({"added_mass": "full"}, "added_mass: must be one of omitted, strip"),
+    ({"added_mass": "strip"}, "added_mass: expected true or false"),
 ])
 def test_bad_task_fields_name_themselves(data, message):
     with pytest.raises(SpecError, match=message):
@@ -385,6 +412,7 @@ def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
     captured = capsys.readouterr()
     text = captured.out
     assert "0.913" in text and "0.084" in text  # 004's figures beside the simulated cell
+    assert "added mass on" in text
     assert "no wake picture" in text
     data = json.loads((tmp_path / "h.json").read_text())
     assert data == json.loads((out / "results.json").read_text())
@@ -411,8 +439,10 @@ def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
 
 def test_cli_hydro_needs_matplotlib_only_for_the_plot(tmp_path, capsys):
     code = main(["experiment", "hydro", "--amplitudes", "50mm", "--frequencies", "0.5", "--trials", "1",
-                 "--cycles", "1", "--no-towing", "--no-rigid", "--no-log", "--json", str(tmp_path / "h.json")])
+                 "--cycles", "1", "--no-towing", "--no-rigid", "--no-log", "--no-added-mass",
+                 "--json", str(tmp_path / "h.json")])
     assert code == 0
+    assert "added mass off" in capsys.readouterr().out
     assert not (tmp_path / "strokes.png").exists()
     assert json.loads((tmp_path / "h.json").read_text())["towing"] == []
 

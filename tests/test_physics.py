@@ -8,8 +8,8 @@ import pytest
 
 from conftest import in_medium, reference
 from mjsoft.actuator import free_strain
-from mjsoft.layout import arm_layout, segment_starts, total_mass
-from mjsoft.model import GRAVITY, actuator_name
+from mjsoft.layout import BodyLayout, Component, arm_layout, segment_starts, total_mass, tube_inertia
+from mjsoft.model import GRAVITY, actuator_name, set_inertial
 from mjsoft.sim import ArmSim
 from mjsoft.units import PSI
 
@@ -264,3 +264,34 @@ def test_the_arm_accelerates_sideways_as_if_carrying_the_water_it_displaces():
         com_acc = sim.data.subtree_linvel[1, 0] / sim.time
         # Net force over the total inertia the arm carries.
         assert com_acc == pytest.approx(physical.sum() / expected, rel=0.01)
+
+
+@pytest.mark.parametrize("added_mass", [True, False])
+def test_set_inertial_gives_any_body_its_added_mass_and_buoyancy(added_mass):
+    """The one rule, on a free solid cylinder (r 20 mm, L 200 mm, 0.5 kg) laid out as the core lays
+    out a body: in water it weighs (m - rho V) g, and pushed sideways by F it accelerates at
+    F / (m + rho pi r^2 L), or F / m with medium.added_mass off."""
+    r, length, mass, rho = 0.02, 0.2, 0.5, 1000.0
+    volume = np.pi * r**2 * length
+    lay = BodyLayout("cylinder", 0.0, -1, components=[Component(
+        "body", mass, np.array([0.0, 0.0, length / 2]), tube_inertia(mass, r, 0.0, length), volume,
+        "cylinder", (r, length))])
+    medium = dataclasses.replace(reference("spatial-2seg").medium, density=rho, viscosity=0.0,
+                                 added_mass=added_mass)
+    spec = mujoco.MjSpec()
+    spec.option.gravity = [0, 0, -GRAVITY]
+    body = spec.worldbody.add_body(name="cylinder")
+    body.add_freejoint()
+    set_inertial(body, lay, medium, gravity=True)
+    model = spec.compile()
+    expected = mass + (rho * volume if added_mass else 0.0)
+    assert model.body_mass[1] == pytest.approx(expected, rel=1e-12)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    # At rest, released: weight less buoyancy, all that gravity and gravcomp leave on the body,
+    # accelerates the mass it carries.
+    assert data.qacc[2] * expected == pytest.approx(-(mass - rho * volume) * GRAVITY, rel=1e-9)
+    model.opt.gravity[:] = 0
+    data.xfrc_applied[1, 0] = 1.0  # N, sideways
+    mujoco.mj_forward(model, data)
+    assert data.qacc[0] == pytest.approx(1.0 / expected, rel=1e-9)

@@ -11,8 +11,8 @@ from pathlib import Path
 
 from mjsoft.cli.common import note, say
 from mjsoft.errors import UsageError
-from mjsoft.hydro import (ADDED_MASS_MODELS, DEFAULT_TASK, TrialLogs, load_task, plot_strokes, result_json,
-                          rigid_table, run_experiment, stroke_table, towing_table)
+from mjsoft.hydro import (DEFAULT_TASK, TrialLogs, load_task, plot_strokes, result_json, rigid_table,
+                          run_experiment, stroke_table, towing_table)
 from mjsoft.layout import total_mass
 from mjsoft.logs import default_log_path
 from mjsoft.reference import load_arm
@@ -30,6 +30,10 @@ what it does:
   4. the rigid comparison: a rigid arm of the same envelope and a rigid manipulator's mass on
      the same tip stroke, read the same way.
 
+water, for both arms: MuJoCo's ellipsoid fluid forces, buoyancy and the strip-theory added mass
+that MuJoCo's fluid model leaves out (the arm spec's medium.added_mass, on by default;
+--no-added-mass or `added_mass = false` in the task switches it off).
+
 output: the tables on stdout (progress on stderr); in the run directory (default
 logs/hydro-ARM-TIME/) one MCAP log per trial, results.json and strokes.png.
 --json PATH writes {"strokes": [...], "towing": [...], ...} also to PATH.
@@ -39,7 +43,7 @@ See docs/hydrodynamics.md.
 examples:
   mjsoft experiment hydro
   mjsoft experiment hydro --amplitudes 100mm --frequencies 0.5 --trials 2 --no-towing --no-rigid
-  mjsoft experiment hydro --profile step --added-mass strip --json hydro-step.json
+  mjsoft experiment hydro --profile step --no-added-mass --json hydro-step-no-added-mass.json
 """
 
 
@@ -64,8 +68,10 @@ def register(sub) -> None:
     h.add_argument("--cycles", type=int, help="stroke cycles per trial")
     h.add_argument("--profile", choices=("cosine", "step"), help="stroke profile")
     h.add_argument("--speeds", metavar="LIST", help="towing speeds, e.g. 0,0.3 (m/s)")
-    h.add_argument("--added-mass", choices=ADDED_MASS_MODELS,
-                   help="omitted: MuJoCo's fluid model as is; strip: add the added mass MuJoCo leaves out")
+    h.add_argument("--added-mass", action=argparse.BooleanOptionalAction, default=None,
+                   help="carry the strip-theory added mass that MuJoCo's fluid model leaves out, on both arms "
+                        "(default: as the arm's spec says, medium.added_mass, on unless it says otherwise); "
+                        "--no-added-mass: MuJoCo's fluid model as is, a sensitivity case")
     h.add_argument("--no-towing", action="store_true", help="skip the towing runs")
     h.add_argument("--no-rigid", action="store_true", help="skip the rigid-arm comparison")
     h.add_argument("--json", type=Path, metavar="PATH", help="also write the results as JSON here")
@@ -156,7 +162,8 @@ def run_hydro(args) -> int:
     st = task.strokes
     cal = result.calibration
     say(f"{spec.name} in {spec.medium.kind}: point-to-point strokes along {math.degrees(st.direction):g} deg, "
-        f"{st.shape} shape, {st.profile} profile, {st.cycles} cycles per trial, added mass {task.added_mass}")
+        f"{st.shape} shape, {st.profile} profile, {st.cycles} cycles per trial, "
+        f"added mass {'on' if result.spec.medium.added_mass else 'off'}")
     say(f"stroke calibration (static, nominal arm): reach {cal.reach * 1e3:.1f} mm either side at "
         f"{cal.pressures[-1] / 1e3:g} kPa; offsets at {', '.join(f'{p / 1e3:.0f}' for p in cal.pressures)} kPa: "
         f"{', '.join(f'{v * 1e3:.1f}' for v in cal.plus)} mm")
