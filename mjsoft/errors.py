@@ -11,5 +11,9 @@ class UsageError(ValueError):
     """A bad command-line value; the message names the option."""
 
 
-USER_ERRORS = (SpecError, UnitError, LogError, UsageError, SimulationUnstable, SettleTimeout, OutOfReach,
-               FileNotFoundError, IsADirectoryError, PermissionError)
+class MissingDependency(RuntimeError):
+    """An optional extra (or system library) a command needs is not installed; says what to install."""
+
+
+USER_ERRORS = (SpecError, UnitError, LogError, UsageError, MissingDependency, SimulationUnstable, SettleTimeout,
+               OutOfReach, FileNotFoundError, IsADirectoryError, PermissionError)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from mjsoft.curvature import arc_length, planar_curvature, spatial_curvature
+from mjsoft.curvature import segment_shapes as fit_segment_shapes
 from mjsoft.model import (BASE_BODY, BASE_WELD, TIP_SITE, actuator_name, arm_model, pressure_tendon_name,
                           site_name)
 from mjsoft.spec import ArmSpec
@@ -73,6 +73,9 @@ class ArmSim:
         self._base_dofs = slice(m.jnt_dofadr[m.body_jntadr[self._base_body]],
                                 m.jnt_dofadr[m.body_jntadr[self._base_body]] + 6)
         self._mount = np.array(spec.base.position, dtype=float)
+        self.marker_sites = np.concatenate(self._markers)  # every plate centre, segment by segment
+        self.first_marker_sites = np.array([ids[0] for ids in self._markers])
+        self._fresh_time = None
         self.reset()
 
     # --- commands ---------------------------------------------------------------------------
@@ -91,9 +94,21 @@ class ArmSim:
         arm is then held at zero pressure until it stops moving (the clock keeps running).
         """
         mujoco.mj_resetData(self.model, self.data)
-        mujoco.mj_forward(self.model, self.data)
+        self.refresh(force=True)
         if settle:
             self.settle()
+
+    def refresh(self, force: bool = False) -> None:
+        """Bring positions, lengths and forces up to the current state; every reading calls it.
+
+        mj_step integrates to the new state but leaves MuJoCo's derived quantities (site
+        positions, tendon lengths, constraint forces) at the state before the step. mj_forward
+        recomputes them and leaves the warm start alone, so reading never changes the
+        trajectory. `force` after changing qpos or qvel by hand at the same time.
+        """
+        if force or self.data.time != self._fresh_time:
+            mujoco.mj_forward(self.model, self.data)
+            self._fresh_time = self.data.time
 
     def set_pressure(self, segment: int, actuator: int, pressure: float) -> None:
         """Command one actuator's gauge pressure (Pa); clipped to its rating by the model."""
@@ -148,11 +163,13 @@ class ArmSim:
 
     def tendon_lengths(self) -> np.ndarray:
         """Length of every actuator (pressure tendon), in model actuator order."""
+        self.refresh()
         ids = [t for seg in self._tendons for t in seg]
         return np.array(self.data.ten_length[ids])
 
     def plate_positions(self, segment: int, frame: str = "world") -> np.ndarray:
         """(plates, 3) plate centres, in world or in the segment's first-plate frame."""
+        self.refresh()
         ids = self._markers[segment]
         pts = np.array(self.data.site_xpos[ids])
         if frame == "world":
@@ -163,16 +180,9 @@ class ArmSim:
 
     def segment_shapes(self) -> SegmentShapes:
         """Curvature, arc length and bending plane of every segment, fitted once from plate positions."""
-        n = self.spec.n_segments
-        curvature, arc, plane = np.empty(n), np.empty(n), np.zeros(n)
-        for i, seg in enumerate(self.spec.segments):
-            pts = self.plate_positions(i, frame="segment")
-            if seg.layout == "planar":
-                curvature[i] = planar_curvature(pts)
-            else:
-                curvature[i], plane[i] = spatial_curvature(pts)
-            arc[i] = arc_length(pts, abs(curvature[i]))
-        return SegmentShapes(curvature, arc, plane)
+        self.refresh()
+        d = self.data
+        return shapes_from_sites(self.spec, d.site_xpos[self.marker_sites], d.site_xmat[self.first_marker_sites])
 
     def curvatures(self) -> np.ndarray:
         """Per-segment curvature (1/m) fitted from plate positions; signed for planar segments."""
@@ -188,11 +198,18 @@ class ArmSim:
 
     def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Tip position (m, world) and orientation (3x3, arm tip frame in world)."""
+        self.refresh()
         return np.array(self.data.site_xpos[self._tip]), np.array(self.data.site_xmat[self._tip]).reshape(3, 3)
 
     def base_wrench(self) -> Wrench:
         """Wrench the arm exerts on its mount: everything the weld holds, fluid and buoyancy included."""
+        self.refresh()
         return weld_wrench(self.model, self.data, self._weld, self._base_body, self._mount)
+
+    def weld_generalized_force(self) -> np.ndarray:
+        """What the mount passes on to the arm, on the base's six free-joint dofs (see mount_wrench)."""
+        self.refresh()
+        return weld_generalized_force(self.model, self.data, self._weld, self._base_dofs)
 
 
 def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body: int,
@@ -202,21 +219,54 @@ def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body
     The one reading of a mount's 6-axis sensor, shared by every model built that way (the arms,
     and rigid comparison arms): what the weld holds, less the mount's own inertial force.
     """
+    adr = model.jnt_dofadr[model.body_jntadr[base_body]]
+    generalized = weld_generalized_force(model, data, weld, slice(adr, adr + 6))
+    force, torque = mount_wrench(generalized, data.xmat[base_body], data.xpos[base_body], mount)
+    return Wrench(force=force, torque=torque)
+
+
+def weld_generalized_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
+    """The weld's generalized force on the base's six free-joint dofs, less the mount's inertial force."""
     m, d = model, data
-    adr = m.jnt_dofadr[m.body_jntadr[base_body]]
-    dofs = slice(adr, adr + 6)
-    rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
-    jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
-    weld_force = jac.T @ d.efc_force[rows]
+    if m.neq == 1 and d.nefc == d.ne:
+        # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
+        # (MuJoCo's J^T f, the sum below), read without assembling it again.
+        weld_force = d.qfrc_constraint[dofs]
+    else:
+        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
+        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
+        weld_force = jac.T @ d.efc_force[rows]
     # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
     # what it passes on to the arm is the weld force less its own inertial force.
     armature = m.dof_armature[dofs] * d.qacc[dofs]
-    generalized = weld_force - armature
-    # Free-joint dofs: translation in world axes, rotation in the base body's axes, about its origin.
-    force_on_arm = generalized[:3]
-    rot = d.xmat[base_body].reshape(3, 3)
-    torque_on_arm = rot @ generalized[3:]
-    # Move the torque from the base body origin to the mount point (they differ by the weld's give).
-    lever = d.xpos[base_body] - mount
+    return weld_force - armature
+
+
+def shapes_from_sites(spec: ArmSpec, marker_xpos: np.ndarray, first_xmat: np.ndarray) -> SegmentShapes:
+    """Segment shapes from plate-centre sites, at one instant or many (leading dimensions).
+
+    marker_xpos (..., plates in all, 3): world positions of every plate centre, segment by
+    segment; first_xmat (..., segments, 9): world orientation of each segment's first plate.
+    """
+    points, start = [], 0
+    for i, seg in enumerate(spec.segments):
+        pts = marker_xpos[..., start:start + seg.plates, :]
+        rot = first_xmat[..., i, :].reshape(first_xmat.shape[:-2] + (3, 3))
+        points.append((pts - pts[..., :1, :]) @ rot)
+        start += seg.plates
+    return SegmentShapes(*fit_segment_shapes(points, [seg.layout for seg in spec.segments]))
+
+
+def mount_wrench(generalized: np.ndarray, base_xmat: np.ndarray, base_xpos: np.ndarray,
+                 mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(force, torque) of the arm on its mount from weld_generalized_force; batches alike.
+
+    Free-joint dofs: translation in world axes, rotation in the base body's axes about its origin;
+    the torque is moved from the base body origin to the mount point (they differ by the weld's give).
+    """
+    force_on_arm = generalized[..., :3]
+    rot = base_xmat.reshape(base_xmat.shape[:-1] + (3, 3))
+    torque_on_arm = (rot @ generalized[..., 3:, None])[..., 0]
+    lever = base_xpos - mount
     torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
-    return Wrench(force=-force_on_arm, torque=-torque_on_arm)
+    return -force_on_arm, -torque_on_arm

@@ -9,10 +9,13 @@ is never confused with one whose writer was killed (whose readable prefix stays 
 from __future__ import annotations
 
 import datetime as _dt
+import functools
 import json
 import os
 import platform
+import struct
 import sys
+from time import monotonic as _clock
 from pathlib import Path
 from typing import Any
 
@@ -20,13 +23,20 @@ import mujoco
 import numpy as np
 from mcap.well_known import MessageEncoding
 from mcap.writer import CompressionType, Writer
-from mcap_protobuf.schema import register_schema
+from mcap_protobuf.schema import build_file_descriptor_set
 
 import mjsoft
 from mjsoft.spec import ArmSpec, spec_hash, spec_to_toml
 
-LOG_FORMAT = 1  # bumped whenever a channel's meaning or schema changes incompatibly
+# Bumped whenever a channel's meaning or schema changes incompatibly. 1: one MjState message per
+# step; 2: MjStateBlock + MjKeyframe, display channels at a display rate, Foxglove scene and tf.
+LOG_FORMAT = 2
 PROFILE = "mjsoft"
+# Chunk compression. The state stream is doubles that compress little (1.33x with lz4, 1.5x with
+# zstd); at every step of a simulation lz4 costs ~2 us (4 % of a 50 us step) and zstd ~10 us,
+# so logs are written uncompressed by default and compressed where size matters more than time
+# (LogWriter(compression="lz4"), or afterwards with the `mcap` CLI).
+COMPRESSION = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD, "none": CompressionType.NONE}
 
 
 def versions() -> dict[str, str]:
@@ -40,6 +50,73 @@ def versions() -> dict[str, str]:
     }
 
 
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")  # opcode, length, channel id, sequence, log time, publish time
+_MESSAGE_OPCODE = 0x05
+
+
+def batch_appender(writer: Writer):
+    """A function adding many messages to `writer` at once, exactly as Writer.add_message would.
+
+    mcap's add_message costs ~4-5 us of Python per message (a record object, a dozen small
+    writes and seeks); the display channels write eight messages per frame, so that cost was
+    the largest part of logging. This does the same bookkeeping (statistics, message index,
+    chunk size check) with one write per message, through the writer's own chunk builder.
+    Those are mcap's private parts: when they are not as expected (another mcap version) this
+    returns None and add_message is used. tests/test_logs.py checks the files come out
+    byte for byte identical either way.
+    """
+    try:
+        stats = writer._Writer__statistics
+        builder = writer._Writer__chunk_builder
+        finalize = writer._Writer__maybe_finalize_chunk
+        chunk_size = writer._Writer__chunk_size
+        if builder is None or not isinstance(builder.message_indices, dict) or builder.num_messages is None:
+            return None
+        builder.record_writer._buffer.tell()
+        from mcap.records import MessageIndex
+    except (AttributeError, ImportError, TypeError):
+        return None
+    pack = _MESSAGE_RECORD.pack
+    counts = stats.channel_message_counts
+
+    def append(channels: list[int], stamps: list[int], datas: list[bytes]) -> None:
+        buffer = builder.record_writer._buffer
+        for channel, stamp, data in zip(channels, stamps, datas):
+            if stats.message_count == 0:
+                stats.message_start_time = stamp
+            elif stamp < stats.message_start_time:
+                stats.message_start_time = stamp
+            if stamp > stats.message_end_time:
+                stats.message_end_time = stamp
+            counts[channel] += 1
+            stats.message_count += 1
+            if builder.num_messages == 0:
+                builder.message_start_time = stamp
+            elif stamp < builder.message_start_time:
+                builder.message_start_time = stamp
+            if stamp > builder.message_end_time:
+                builder.message_end_time = stamp
+            index = builder.message_indices.get(channel)
+            if not index:
+                index = builder.message_indices[channel] = MessageIndex(channel_id=channel, records=[])
+            offset = buffer.tell()
+            index.records.append((stamp, offset))
+            builder.num_messages += 1
+            buffer.write(pack(_MESSAGE_OPCODE, 22 + len(data), channel, 0, stamp, stamp))
+            buffer.write(data)
+            if offset + 31 + len(data) > chunk_size:
+                finalize()
+                buffer = builder.record_writer._buffer
+
+    return append
+
+
+@functools.lru_cache(maxsize=None)
+def _schema(message_class) -> tuple[str, bytes]:
+    """(full name, serialized FileDescriptorSet) of a protobuf message type, built once per process."""
+    return message_class.DESCRIPTOR.full_name, build_file_descriptor_set(message_class).SerializeToString()
+
+
 def default_log_path(command: str, name: str, root: str | Path = "logs") -> Path:
     stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S_%fZ")
     safe = "".join(c if c.isalnum() or c in "-_." else "_" for c in name)
@@ -51,21 +128,31 @@ class LogWriter:
 
     def __init__(self, path: str | Path, *, spec: ArmSpec, mjcf: str, command: str,
                  config: dict[str, Any] | None = None, seed: int | None = None,
-                 chunk_size: int = 1 << 20):
+                 chunk_size: int = 1 << 20, compression: str = "none", flush_interval: float = 2.0):
+        if compression not in COMPRESSION:
+            raise ValueError(f"compression: must be one of {', '.join(COMPRESSION)}, got {compression!r}")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.partial_path = self.path.with_name(self.path.name + ".partial")
         self._file = open(self.partial_path, "wb")
-        self._writer = Writer(self._file, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression])
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
+        self._append = batch_appender(self._writer)
         self._channels: dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}  # one schema record per message type
+        self._before_close: list = []
+        # A chunk is written when full (chunk_size) or when this many wall-clock seconds have passed
+        # since the last one, so a killed run loses at most a few seconds of its log.
+        self.flush_interval = flush_interval
+        self._last_flush = _clock()
         self._closed = False
+        self.spec_hash = spec_hash(spec)
         now = _dt.datetime.now(_dt.timezone.utc)
         self._writer.add_metadata("mjsoft.versions", versions())
         self._writer.add_metadata("mjsoft.run", {
             "command": command,
             "arm": spec.name,
-            "spec_hash": spec_hash(spec),
+            "spec_hash": self.spec_hash,
             "seed": "" if seed is None else str(seed),
             "config": json.dumps(config or {}, sort_keys=True, default=str),
             "started_utc": now.isoformat(),
@@ -78,7 +165,10 @@ class LogWriter:
     def channel(self, topic: str, message_class) -> int:
         """Register a topic for a protobuf message class (once); returns its channel id."""
         if topic not in self._channels:
-            schema_id = register_schema(self._writer, message_class)
+            name, data = _schema(message_class)
+            schema_id = self._schema_ids.get(name)
+            if schema_id is None:
+                schema_id = self._schema_ids[name] = self._writer.register_schema(name, "protobuf", data)
             self._channels[topic] = self._writer.register_channel(
                 topic=topic, message_encoding=MessageEncoding.Protobuf, schema_id=schema_id)
         return self._channels[topic]
@@ -88,9 +178,46 @@ class LogWriter:
         channel = self._channels.get(topic)
         if channel is None:
             channel = self.channel(topic, type(message))
+        self._add(channel, message.SerializeToString(), time)
+
+    def write_serialized(self, topic: str, data: bytes, time: float) -> None:
+        """Write an already encoded message on a topic registered with channel()."""
+        self._add(self._channels[topic], data, time)
+
+    def write_many(self, topics: list[str], datas: list[bytes], times: list[float]) -> None:
+        """Write already encoded messages: datas[k] on topics[k] at times[k] (s), in this order."""
+        channels = self._channels
+        ids = [channels[topic] for topic in topics]
+        stamps = [int(round(time * 1e9)) for time in times]
+        if self._append is not None:
+            self._append(ids, stamps, datas)
+        else:
+            add = self._writer.add_message
+            for channel, stamp, data in zip(ids, stamps, datas):
+                add(channel, stamp, data, stamp)
+        if _clock() - self._last_flush > self.flush_interval:
+            self.flush()
+
+    def _add(self, channel: int, data: bytes, time: float) -> None:
         stamp = int(round(time * 1e9))
-        self._writer.add_message(channel_id=channel, log_time=stamp, data=message.SerializeToString(),
-                                 publish_time=stamp)
+        self._writer.add_message(channel_id=channel, log_time=stamp, data=data, publish_time=stamp)
+        if _clock() - self._last_flush > self.flush_interval:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the chunk in progress to the file now (it stays unfinished, .partial, until close)."""
+        self._writer.flush()
+        self._file.flush()
+        self._last_flush = _clock()
+
+    def on_close(self, callback) -> None:
+        """Call `callback()` before the file is finished (or abandoned): recorders flush their buffers."""
+        self._before_close.append(callback)
+
+    def _run_before_close(self) -> None:
+        callbacks, self._before_close = self._before_close, []
+        for callback in callbacks:
+            callback()
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._writer.add_metadata(name, {k: str(v) for k, v in data.items()})
@@ -99,6 +226,7 @@ class LogWriter:
         """Finish the file and move it to its final name."""
         if self._closed:
             return self.path
+        self._run_before_close()
         if summary:
             self.add_metadata("mjsoft.summary", {k: json.dumps(v, default=str) for k, v in summary.items()})
         self._writer.finish()
@@ -110,10 +238,22 @@ class LogWriter:
         return self.path
 
     def abandon(self) -> None:
-        """Stop writing after a failure: keep the .partial file (its prefix is readable) and say so."""
-        if not self._closed:
+        """Stop writing after a failure: keep what was produced in the .partial file, unfinished.
+
+        Buffered data (a recorder's last steps, the chunk in progress) is written first, so the
+        file's readable prefix ends where the run did; the file has no summary and keeps its
+        .partial name, so it is never taken for a finished log.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            self._run_before_close()
+            self._writer.flush()
+        except Exception:  # noqa: BLE001 - the failure that led here matters more than one in salvaging
+            pass
+        finally:
             self._file.close()
-            self._closed = True
 
     def __enter__(self):
         return self
