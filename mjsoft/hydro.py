@@ -204,6 +204,7 @@ class HydroTask:
             return spec
         return spec.replace(medium=dataclasses.replace(spec.medium, added_mass=self.added_mass))
 
+
 _TABLES = {"strokes": StrokeTask, "towing": TowingTask, "rigid": RigidArmSpec, "variation": Variation}
 
 
@@ -662,7 +663,8 @@ def _opener(logs, task, arm, name, config):
 
 @dataclass(frozen=True)
 class TrialLogs:
-    """Where trial logs go: one MCAP per trial in `directory`, every `every`-th step recorded."""
+    """Where trial logs go: one MCAP per trial in `directory`; the state at every step, the display
+    channels at every `every`-th step."""
 
     directory: Path
     every: int = 25
@@ -768,7 +770,13 @@ def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) ->
 
 
 class RigidArmSim:
-    """The rigid arm, its servo commands and the same base wrench reading as ArmSim."""
+    """The rigid arm, its servo commands and the same base wrench reading as ArmSim.
+
+    The reading is that of the forward pass of the step just taken, not refreshed to the state
+    after it as ArmSim's are: the servo force depends on the command directly (the soft arm's
+    actuators only through the pressure, which is state), so a refreshed reading would pair the
+    new state with the old command and belong to no motion that is simulated.
+    """
 
     def __init__(self, rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask):
         self.rigid, self.spec = rigid, spec

@@ -83,7 +83,8 @@ def register(sub) -> None:
                             "(default: logs/hydro-ARM-TIME/)")
     group.add_argument("--no-log", action="store_true", help="write no logs (and no run directory)")
     group.add_argument("--log-every", type=int, default=25, metavar="N",
-                       help="log every N-th simulation step (default: 25, i.e. 50 ms on the spatial arm)")
+                       help="display channels (wrench, shapes, scene) every N-th simulation step (default: 25, "
+                            "i.e. 50 ms on the spatial arm); the state is logged at every step, for re-simulation")
     h.set_defaults(func=run_hydro)
 
 
