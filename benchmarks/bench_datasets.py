@@ -2,8 +2,10 @@
 
     python benchmarks/bench_datasets.py                 # build tasks/experiment1.toml (2,250 sweeps)
     python benchmarks/bench_datasets.py --limit 50      # a quicker estimate (50 sweeps per config/split)
+    python benchmarks/bench_datasets.py --breakdown     # where one sweep's time goes (CPU)
     python benchmarks/bench_datasets.py --settling      # step responses, settling from rest, ramp lag
     python benchmarks/bench_datasets.py --separability  # can the configurations be told apart?
+    python benchmarks/bench_datasets.py --stability     # Euler's stability limit of the arms
 
 Target (issue 5): Experiment 1 in 120 s or less on a 2-core machine.
 """
@@ -11,7 +13,7 @@ Target (issue 5): Experiment 1 in 120 s or less on a 2-core machine.
 from __future__ import annotations
 
 import argparse
-import dataclasses
+import resource
 import shutil
 import sys
 import tempfile
@@ -29,8 +31,8 @@ from mjsoft.datasets.jobs import varied_spec  # noqa: E402
 from mjsoft.logs import LogWriter  # noqa: E402
 from mjsoft.model import arm_mjspec  # noqa: E402
 from mjsoft.reference import load_arm  # noqa: E402
-from mjsoft.sim import ArmSim  # noqa: E402
-from mjsoft.spec import MEDIA, MediumSpec  # noqa: E402
+from mjsoft.sim import ArmSim, SimulationUnstable  # noqa: E402
+from mjsoft.spec import MEDIA, MediumSpec, SimulationSpec  # noqa: E402
 from mjsoft.sweeps import NO_NOISE, SweepProtocol, ramp_tracking_error, run_sweep, step_response  # noqa: E402
 from mjsoft.variation import Variation, randomize  # noqa: E402
 
@@ -47,17 +49,24 @@ def build(limit: int | None, workers: int | None, backend: str) -> None:
     out = Path(tempfile.mkdtemp(prefix="bench-experiment1-"))
     try:
         print(f"building {task.name}: {n} sweeps into {out} ({backend} backend)", flush=True)
+        load_before = _load()
         wall = time.perf_counter()
+        before = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
         report = build_dataset(task, out / "ds", limit=limit, workers=workers, backend=backend, progress=True)
+        after = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
         wall = time.perf_counter() - wall
+        cpu = [(a.ru_utime + a.ru_stime) - (b.ru_utime + b.ru_stime) for a, b in zip(after, before)]
         t = report.manifest["timings"]
         size = sum(p.stat().st_size for p in (out / "ds").rglob("*") if p.is_file())
+        arrays = sum(p.stat().st_size for p in (out / "ds").glob("*.npz"))
         print(f"wall time: {wall:.1f} s for {n} sweeps ({n / wall:.1f} sweeps/s, {t['workers']} workers; per sweep "
               f"in a worker {t['sweep_wall_mean_s'] * 1000:.0f} ms wall, {t['sweep_cpu_mean_s'] * 1000:.0f} ms CPU); "
-              f"dataset {size / 1e6:.0f} MB")
+              f"dataset {size / 1e6:.0f} MB, of which the array files {arrays / 1e6:.1f} MB")
+        print(f"CPU time (user + system): workers {cpu[1]:.1f} s ({cpu[1] / n * 1000:.0f} ms per sweep), the "
+              f"builder process {cpu[0]:.1f} s; all of it over {t['workers']} cores: {sum(cpu) / t['workers']:.0f} s")
         cpu_bound = n * t["sweep_cpu_mean_s"] / t["workers"]
         print(f"CPU-bound estimate (sweep CPU time x sweeps / workers, i.e. without other load on the machine): "
-              f"{cpu_bound:.0f} s; the machine's load average during the build: {_load()}")
+              f"{cpu_bound:.0f} s; load average before the build {load_before}, at its end {_load()}")
         if limit is None:
             print(f"target: 120 s or less -> {'met' if wall <= 120 else 'NOT met'}")
         else:
@@ -74,41 +83,60 @@ def _load() -> str:
         return "?"
 
 
-def breakdown(task) -> None:
-    """Where a sweep's time goes, in one process (CPU time, mean of 10 sweeps)."""
-    jobs = make_jobs(task, 1, limit=5)[:10]
+def breakdown(task, sweeps: int = 10, rounds: int = 3) -> None:
+    """Where a sweep's time goes, in one process: CPU time per part, the mean over `sweeps`
+    sweeps, the best of `rounds` rounds (other load on the machine only ever adds time)."""
+    jobs = make_jobs(task, 1, limit=5)[:sweeps]
     c = time.process_time
-    parts = dict(model=0.0, log_open_close=0.0, sweep_with_log=0.0, sweep_no_log=0.0, steps_only=0.0)
+    names = ("model", "log_open_close", "sweep_with_log", "sweep_no_log", "steps_only")
+    best = dict.fromkeys(names, np.inf)
     tmp = Path(tempfile.mkdtemp(prefix="bench-breakdown-"))
-    steps = 0
-    for job in jobs:
-        t0 = c()
-        spec, seq = varied_spec(job)
-        mjspec = arm_mjspec(spec)
-        model = mjspec.compile()
-        xml = mjspec.to_xml()
-        t1 = c()
-        writer = LogWriter(tmp / "x.mcap", spec=spec, mjcf=xml, command="bench", config=job.config(), seed=0)
-        t2 = c()
-        run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(seq), writer=writer,
-                  record_every=job.record_every, model=model)
-        t3 = c()
-        writer.close()
-        t4 = c()
-        run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(seq), model=model)
-        t5 = c()
-        data = mujoco.MjData(model)
-        steps = int(round(job.protocol.ramp(1.0).duration / model.opt.timestep))
-        mujoco.mj_step(model, data, nstep=steps)
-        t6 = c()
-        for k, v in zip(parts, (t1 - t0, (t2 - t1) + (t4 - t3), t3 - t2, t5 - t4, t6 - t5)):
-            parts[k] += v / len(jobs)
+    steps, size = 0, 0
+    for _ in range(rounds):
+        parts = dict.fromkeys(names, 0.0)
+        for job in jobs:
+            t0 = c()
+            spec, seq = varied_spec(job)
+            mjspec = arm_mjspec(spec)
+            model = mjspec.compile()
+            xml = mjspec.to_xml()
+            t1 = c()
+            writer = LogWriter(tmp / "x.mcap", spec=spec, mjcf=xml, command="bench", config=job.config(), seed=0,
+                               compression=job.compression)
+            t2 = c()
+            run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(seq), writer=writer,
+                      display_rate=job.display_rate, model=model)
+            t3 = c()
+            writer.close()
+            t4 = c()
+            size = (tmp / "x.mcap").stat().st_size
+            run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(seq), model=model)
+            t5 = c()
+            # The same commands, without readings, checks or logging: the simulation alone.
+            sim = ArmSim(spec, model)
+            schedule = job.protocol.ramp(spec.segments[0].actuator.pressure_rating)
+            steps = int(round(schedule.duration / model.opt.timestep))
+            commands = schedule.commands(np.arange(steps) * model.opt.timestep).tolist()
+            index = sim.actuator_index(job.segments[0], job.protocol.actuator)
+            ctrl = sim.data.ctrl
+            for command in commands:
+                ctrl[index] = command
+                mujoco.mj_step(model, sim.data)
+            t6 = c()
+            for k, v in zip(names, (t1 - t0, (t2 - t1) + (t4 - t3), t3 - t2, t5 - t4, t6 - t5)):
+                parts[k] += v / len(jobs)
+        best = {k: min(best[k], parts[k]) for k in names}
+    parts = best
     shutil.rmtree(tmp, ignore_errors=True)
+    logging = parts["sweep_with_log"] - parts["sweep_no_log"] + parts["log_open_close"]
     print(f"one sweep ({steps} steps of {task.configurations[0].spec.simulation.timestep * 1000:g} ms), CPU ms: "
           + ", ".join(f"{k} {v * 1000:.1f}" for k, v in parts.items()))
-    print(f"  -> mj_step {parts['steps_only'] / steps * 1e6:.0f} us/step; sampling and noise "
-          f"{(parts['sweep_no_log'] - parts['steps_only']) * 1000:.1f} ms; logging "
-          f"{(parts['sweep_with_log'] - parts['sweep_no_log'] + parts['log_open_close']) * 1000:.1f} ms")
+    print(f"  -> mj_step {parts['steps_only'] / steps * 1e6:.1f} us/step; sampling, checks and noise "
+          f"{(parts['sweep_no_log'] - parts['steps_only']) * 1000:.1f} ms; logging {logging * 1000:.1f} ms "
+          f"({logging / steps * 1e6:.1f} us/step, {logging / parts['steps_only'] * 100:.0f} % of the steps: the "
+          f"state of every step, display channels at {jobs[0].display_rate:g} Hz, the samples, open/close)")
+    print(f"  -> log {size / 1e3:.0f} kB per sweep ({jobs[0].compression} compression): "
+          f"{size * len(make_jobs(task, 1)) / 1e9:.2f} GB for the task's {len(make_jobs(task, 1))} sweeps")
 
 
 def settling() -> None:
@@ -118,10 +146,11 @@ def settling() -> None:
             r = step_response(in_medium(arm, medium), segment=0)
             print(f"  {arm:9s} {medium:5s}: settles in {r.settle_5:5.2f} s (5 %), {r.settle_2:5.2f} s (2 %); "
                   f"peak/final {r.overshoot:.3f}; final kappa {np.round(r.final, 3)} 1/m")
-    print("settling from the straight reset pose at zero pressure (every plate slower than 0.1 mm/s):")
+    print("settling from the straight reset pose at zero pressure (every plate slower than 0.1 mm/s, checked "
+          "every 0.05 s):")
     for medium in ("air", "water"):
         sim = ArmSim(in_medium("80-65-50", medium))
-        print(f"  80-65-50 {medium:5s}: {sim.settle(max_time=60.0):.2f} s")
+        print(f"  80-65-50 {medium:5s}: {sim.settle(max_time=60.0, check_every=0.05):.2f} s")
     print("what a shorter rest changes (80-65-50; against a 5 s rest; max over the sweep):")
     for medium in ("air", "water"):
         spec = in_medium("80-65-50", medium)
@@ -133,7 +162,7 @@ def settling() -> None:
             print(f"  {medium:5s} rest {rest:4.2f} s: |d kappa| {dk:.4f} 1/m, |d arc length| {da * 1000:.3f} mm")
     print("curvature lag behind the quasi-static curve on a ramp 0 -> 12 psi (80-65-50, base segment):")
     for medium in ("air", "water"):
-        errors = ramp_tracking_error(in_medium("80-65-50", medium), 0, (2, 4, 8, 12, 20, 40))
+        errors = ramp_tracking_error(in_medium("80-65-50", medium), 0, (2, 4, 6, 8, 12, 20, 25, 40))
         print(f"  {medium:5s}: " + "; ".join(f"{t:g} s: rms {e[0]:.4f} max {e[1]:.4f}" for t, e in errors.items()))
     seg = load_arm("80").segments[0]
     z = np.linspace(0.0, seg.length, seg.plates)
@@ -143,14 +172,44 @@ def settling() -> None:
           f"{sigma:.4f} 1/m (the ramp is chosen so that its rms lag stays below this)")
 
 
+def stability(timesteps=(0.04, 0.06, 0.08, 0.1, 0.12, 0.15, 0.2, 0.3)) -> None:
+    """Euler's stability limit: the spectral radius of the step map (mjd_transitionFD) at the
+    settled state under full pressure, and what a sweep at that step does (diverge, or not)."""
+    print("Euler step map at full pressure on the base segment (air): spectral radius | a sweep (rest 1 s, "
+          "ramp 12 s, hold 4 s) at that step: final base curvature, or where it diverged")
+    for arm in ("80", "80-65-50"):
+        spec = in_medium(arm, "air")
+        sim = ArmSim(spec)
+        sim.reset(settle=True)
+        sim.set_pressure(0, 0, spec.segments[0].actuator.pressure_rating)
+        sim.settle(max_time=200.0, speed=1e-7)
+        m, d = sim.model, sim.data
+        for dt in timesteps:
+            m.opt.timestep = dt
+            a = np.zeros((2 * m.nv + m.na, 2 * m.nv + m.na))
+            mujoco.mjd_transitionFD(m, d, 1e-7, 1, a, None, None, None)
+            radius = np.max(np.abs(np.linalg.eigvals(a)))
+            run = spec.replace(simulation=SimulationSpec(timestep=dt, integrator="euler"))
+            previous = mujoco.get_mju_user_warning()
+            mujoco.set_mju_user_warning(lambda text: None)
+            try:
+                s = run_sweep(run, [0], SweepProtocol(rest_time=1.0, ramp_time=12.0, hold_time=4.0, samples=20))
+                outcome = f"final curvature {s.curvature_true[-1, 0]:.4f} 1/m"
+            except SimulationUnstable as exc:
+                outcome = f"unstable: {exc}"
+            finally:
+                mujoco.set_mju_user_warning(previous)
+            print(f"  {arm:9s} dt {dt * 1000:5.0f} ms: radius {radius:6.3f} | {outcome}")
+
+
 def separability(n: int = 30) -> None:
     """Leave-one-out accuracy of a linear discriminant on whole (u, kappa) curves, per medium and spread."""
     print(f"configurations told apart by a linear classifier on the base-segment curves ({n} sweeps per arm):")
-    for medium, ramp in (("air", 8.0), ("water", 20.0)):
+    for medium, task_file in (("air", "experiment1.toml"), ("water", "experiment1-water.toml")):
+        task = load_task(ROOT / "tasks" / task_file)  # its protocol (ramp) and noise
+        protocol, ramp = task.protocol, task.protocol.ramp_time
         for rel in (0.01, 0.02, 0.10):
             variation = Variation(stiffness=rel, area=rel, mass=rel, damping=0.2, lag=0.2, offset=0.0003)
-            task = load_task(ROOT / "tasks/experiment1.toml")
-            protocol = dataclasses.replace(task.protocol, ramp_time=ramp)
             x, y, level = [], [], []
             for c, arm in enumerate(ARMS):
                 spec = in_medium(arm, medium)
@@ -192,12 +251,19 @@ def main() -> None:
     p.add_argument("--backend", default="local", choices=("local", "ray"))
     p.add_argument("--settling", action="store_true")
     p.add_argument("--separability", action="store_true")
+    p.add_argument("--breakdown", action="store_true", help="only where one sweep's time goes")
+    p.add_argument("--stability", action="store_true", help="Euler's stability limit of the arms")
     args = p.parse_args()
+    if args.breakdown:
+        breakdown(load_task(ROOT / "tasks/experiment1.toml"))
+        return
+    if args.stability:
+        stability()
     if args.settling:
         settling()
     if args.separability:
         separability()
-    if not (args.settling or args.separability):
+    if not (args.settling or args.separability or args.stability):
         build(args.limit, args.workers, args.backend)
 
 

@@ -31,7 +31,10 @@ internal damping in air; the rod gets PyElastica's analytical linear damper, so 
 differ and the hold lets both settle before the final curvature is compared. Two rods are timed:
 one with stiff shear and spacers at the largest step that stays finite, and the fastest setting
 found that still matches (softer shear and spacers allow a longer step). Their 8 mm elements are
-the coarsest that give each spacer an element of its own and put a node on every plate.
+the coarsest that give each spacer an element of its own and put a node on every plate. mjsoft
+is timed at its reference step (8 ms) and at a coarser one (--coarse, 40 ms), with the largest
+difference of its curvature curve from the reference-step run. Setup (model build, rod
+finalize) is not timed on either side.
 
 Target (issue 5): mjsoft at least 100 times faster at comparable accuracy.
 """
@@ -39,6 +42,7 @@ Target (issue 5): mjsoft at least 100 times faster at comparable accuracy.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -51,7 +55,7 @@ sys.path.insert(0, str(ROOT))
 from mjsoft.actuator import free_strain, pressure_force  # noqa: E402
 from mjsoft.curvature import planar_curvature  # noqa: E402
 from mjsoft.layout import arm_layout  # noqa: E402
-from mjsoft.model import GRAVITY  # noqa: E402
+from mjsoft.model import GRAVITY, arm_model  # noqa: E402
 from mjsoft.reference import load_arm  # noqa: E402
 from mjsoft.sim import ArmSim  # noqa: E402
 from mjsoft.spec import MEDIA, MediumSpec  # noqa: E402
@@ -60,10 +64,12 @@ from mjsoft.units import PSI  # noqa: E402
 
 
 def mjsoft_sweep(spec, protocol, repeats: int = 5):
+    """The sweep and its best CPU time; the model is built first, as the rod is set up untimed."""
+    model = arm_model(spec)
     best = np.inf
     for _ in range(repeats):
         t = time.process_time()
-        s = run_sweep(spec, [0], protocol, NO_NOISE, 0)
+        s = run_sweep(spec, [0], protocol, NO_NOISE, 0, model=model)
         best = min(best, time.process_time() - t)
     return s, best
 
@@ -319,6 +325,8 @@ def main() -> None:
     p.add_argument("--hold", type=float, default=10.0, help="hold at 12 psi before the final reading, s")
     p.add_argument("--element", type=float, default=0.008, help="rod element length, m (default: 8 mm, the "
                    "coarsest that gives the 8 mm spacers an element of their own)")
+    p.add_argument("--coarse", type=float, default=0.04,
+                   help="a coarser mjsoft time step to time as well, s (default: 0.04)")
     p.add_argument("--damping", type=float, default=10.0,
                    help="rod damping constant, 1/s (default: 10, so that the rod settles in the hold)")
     args = p.parse_args()
@@ -334,26 +342,38 @@ def main() -> None:
     print(f"unloaded 80 mm segment at 12 psi, no gravity: closed form {closed:.4f}, mjsoft {mj_unloaded:.4f}, "
           f"PyElastica {rod_unloaded:.4f} 1/m")
 
-    # 2. The sweep, timed.
+    # 2. The sweep, timed: mjsoft at its reference step and at a coarse one (Euler stays stable
+    # there; the curve moves by well under the motion-capture noise of 0.021 1/m).
     spec = load_arm("80-65-50").replace(medium=MediumSpec(kind="air", **MEDIA["air"]))
     protocol = SweepProtocol(rest_time=1.0, ramp_time=args.ramp, hold_time=args.hold, samples=100)
-    s, mj_wall = mjsoft_sweep(spec, protocol)
-    mj_kappa = float(s.curvature_true[-1, 0])
     duration = protocol.ramp(1.0).duration
     print(f"sweep: 80-65-50 in air, base segment; rest 1 s, ramp {args.ramp:g} s to "
-          f"{spec.segments[0].actuator.pressure_rating / PSI:g} psi, hold {args.hold:g} s ({duration:g} s simulated)")
-    print(f"  mjsoft:     {mj_wall * 1000:9.1f} ms CPU (best of 5), final base curvature {mj_kappa:.4f} 1/m "
-          f"(dt {spec.simulation.timestep * 1000:g} ms, Euler, {sum(sg.plates for sg in spec.segments)} plates)")
+          f"{spec.segments[0].actuator.pressure_rating / PSI:g} psi, hold {args.hold:g} s ({duration:g} s simulated); "
+          f"CPU time of one thread each")
+    runs = []
+    reference = None
+    for dt in (spec.simulation.timestep, args.coarse):
+        run_spec = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=dt))
+        s, cpu = mjsoft_sweep(run_spec, protocol)
+        reference = s if reference is None else reference
+        moved = np.max(np.abs(np.interp(reference.time, s.time, s.curvature_true[:, 0])
+                              - reference.curvature_true[:, 0]))
+        runs.append((dt, cpu, float(s.curvature_true[-1, 0])))
+        print(f"  mjsoft (dt {dt * 1000:g} ms, Euler, {sum(sg.plates for sg in spec.segments)} plates): "
+              f"{cpu * 1000:9.1f} ms CPU (best of 5), final base curvature {runs[-1][2]:.4f} 1/m; largest "
+              f"curvature difference from the {spec.simulation.timestep * 1000:g} ms run over the sweep {moved:.4f} 1/m")
     # Two rods: shear 20 EA and spacers 10x stiff (close to mjsoft's rigid plates and spacers) at
     # the largest step that stays finite (100 us diverges), and the fastest found that still
-    # matches: shear 4 EA, spacers 3x, 200 us (300 us diverges).
-    for label, shear, rigid, dt in (("stiff shear", 20.0, 10.0, 7e-5), ("fastest", 4.0, 3.0, 2e-4)):
-        kappa, wall, steps = elastica_sweep(spec, protocol, args.element, dt, args.damping, shear=shear, rigid=rigid)
+    # matches: shear 8 EA, spacers 5x, 140 us (160 us diverges; shear 4 EA, spacers 3x settles
+    # 1.7 % low at 120 us and diverges at 150 us).
+    for label, shear, rigid, dt in (("stiff shear", 20.0, 10.0, 9e-5), ("fastest", 8.0, 5.0, 1.4e-4)):
+        kappa, cpu, steps = elastica_sweep(spec, protocol, args.element, dt, args.damping, shear=shear, rigid=rigid)
         print(f"  PyElastica ({label}: shear {shear:g} EA, spacers {rigid:g}x, dt {dt * 1e6:g} us, "
-              f"{int(round(spec.rest_length / args.element)) + 1} elements, {steps} steps): {wall * 1000:9.1f} ms CPU, "
+              f"{int(round(spec.rest_length / args.element)) + 1} elements, {steps} steps): {cpu * 1000:9.1f} ms CPU, "
               f"final base curvature {kappa:.4f} 1/m")
-        print(f"  -> mjsoft {wall / mj_wall:.0f}x faster (target >= 100x); curvature difference "
-              f"{kappa - mj_kappa:+.4f} 1/m ({(kappa - mj_kappa) / mj_kappa * 100:+.2f} %)")
+        for mj_dt, mj_cpu, mj_kappa in runs:
+            print(f"    -> mjsoft at {mj_dt * 1000:g} ms {cpu / mj_cpu:.0f}x faster (target >= 100x); curvature "
+                  f"difference {kappa - mj_kappa:+.4f} 1/m ({(kappa - mj_kappa) / mj_kappa * 100:+.2f} %)")
 
     # 3. The statics at 12 psi, a third way.
     sim = ArmSim(spec)

@@ -30,12 +30,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from mjsoft.curvature import segment_shapes
 from mjsoft.logs import DISPLAY_RATE, LogReader, LogWriter, Recorder
 from mjsoft.logs import messages as msg
 from mjsoft.logs.reader import LogError
+from mjsoft.logs.recorder import _segments_template, _vector_template  # the Recorder's encoders
 from mjsoft.protocols import Ramp
-from mjsoft.sim import ArmSim, SimulationUnstable
+from mjsoft.sim import ArmSim, SimulationUnstable, shapes_from_sites
 from mjsoft.spec import ArmSpec, SpecError, quantity
 
 SAMPLE_TOPICS = {
@@ -163,22 +163,26 @@ def _schedule(spec: ArmSpec, sim: ArmSim, segments, protocol: SweepProtocol) -> 
 
 
 class _Readings:
-    """The raw readings at the sample instants: clock, commands, actual pressures, plate positions."""
+    """The raw readings at the sample instants: clock, commands, actual pressures, and the plate
+    centres and first-plate orientations that ArmSim.segment_shapes fits (mjsoft.sim.shapes_from_sites)."""
 
     def __init__(self, sim: ArmSim, n: int):
         self.sim = sim
-        nu = sim.model.nu
+        nu, nseg = sim.model.nu, sim.spec.n_segments
         self.time, self.command, self.pressure = np.empty(n), np.empty((n, nu)), np.empty((n, nu))
-        self.plates = [np.empty((n, seg.plates, 3)) for seg in sim.spec.segments]
+        self.markers = np.empty((n, len(sim.marker_sites), 3))
+        self.frames = np.empty((n, nseg, 9))
 
     def take(self, j: int) -> None:
-        """Reading j, of the sim's current state (ArmSim's readings: that of the state itself)."""
+        """Reading j, of the sim's current state (refreshed: that of the state itself)."""
         sim = self.sim
-        self.time[j] = sim.time
-        self.command[j] = sim.data.ctrl
-        self.pressure[j] = sim.data.act
-        for i, plates in enumerate(self.plates):
-            plates[j] = sim.plate_positions(i, frame="segment")
+        sim.refresh()
+        d = sim.data
+        self.time[j] = d.time
+        self.command[j] = d.ctrl
+        self.pressure[j] = d.act
+        np.take(d.site_xpos, sim.marker_sites, axis=0, out=self.markers[j])
+        np.take(d.site_xmat, sim.first_marker_sites, axis=0, out=self.frames[j])
 
 
 def run_sweep(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoise = NO_NOISE,
@@ -267,29 +271,31 @@ def _measure(spec: ArmSpec, r: _Readings, noise: SensorNoise, rng) -> SweepSampl
     n, nu = r.pressure.shape
     offset = pressure_rng.uniform(-1.0, 1.0, nu) * noise.pressure_offset
     sensor = r.pressure + offset + pressure_rng.standard_normal((n, nu)) * noise.pressure
-    measured = [pts + marker_rng.standard_normal(pts.shape) * noise.marker for pts in r.plates]
-    layouts = [seg.layout for seg in spec.segments]
-    kappa_true, arc_true, plane_true = segment_shapes(r.plates, layouts)
-    kappa, arc, plane = segment_shapes(measured, layouts)
-    return SweepSamples(time=r.time, command=r.command, pressure=r.pressure, sensor=sensor, curvature=kappa,
-                        arc_length=arc, bending_plane=plane, curvature_true=kappa_true, arc_length_true=arc_true,
-                        bending_plane_true=plane_true)
+    # Motion capture jitters every marker in the world (camera) frame; the fit is ArmSim's.
+    jitter = marker_rng.standard_normal(r.markers.shape) * noise.marker
+    true = shapes_from_sites(spec, r.markers, r.frames)
+    measured = shapes_from_sites(spec, r.markers + jitter, r.frames)
+    return SweepSamples(time=r.time, command=r.command, pressure=r.pressure, sensor=sensor,
+                        curvature=measured.curvature, arc_length=measured.arc_length,
+                        bending_plane=measured.bending_plane, curvature_true=true.curvature,
+                        arc_length_true=true.arc_length, bending_plane_true=true.bending_plane)
 
 
 def write_samples(writer: LogWriter, s: SweepSamples) -> None:
+    """The /sweep/* topics: one message per topic and sample, encoded as the Recorder encodes."""
     for topic, cls in SAMPLE_TOPICS.items():
         writer.channel(topic, cls)
-    for j, t in enumerate(s.time):
-        t = float(t)
-        writer.write("/sweep/command", msg.Pressures(time=t, pressure=s.command[j].tolist()), t)
-        writer.write("/sweep/pressure", msg.Pressures(time=t, pressure=s.pressure[j].tolist()), t)
-        writer.write("/sweep/sensor", msg.Pressures(time=t, pressure=s.sensor[j].tolist()), t)
-        writer.write("/sweep/segments", msg.Segments(time=t, curvature=s.curvature_true[j].tolist(),
-                                                     arc_length=s.arc_length_true[j].tolist(),
-                                                     bending_plane=s.bending_plane_true[j].tolist()), t)
-        writer.write("/sweep/mocap", msg.Segments(time=t, curvature=s.curvature[j].tolist(),
-                                                  arc_length=s.arc_length[j].tolist(),
-                                                  bending_plane=s.bending_plane[j].tolist()), t)
+    n, nu = s.command.shape
+    t = s.time[:, None]
+    pressures, segments = _vector_template(msg.Pressures, "pressure", nu), _segments_template(s.curvature.shape[1])
+    columns = [pressures.encode_many(np.hstack([t, s.command])),
+               pressures.encode_many(np.hstack([t, s.pressure])),
+               pressures.encode_many(np.hstack([t, s.sensor])),
+               segments.encode_many(np.hstack([t, s.curvature_true, s.arc_length_true, s.bending_plane_true])),
+               segments.encode_many(np.hstack([t, s.curvature, s.arc_length, s.bending_plane]))]
+    topics = list(SAMPLE_TOPICS)
+    writer.write_many(topics * n, [c[j] for j in range(n) for c in columns],
+                      np.repeat(s.time, len(topics)).tolist())
 
 
 def samples_from_log(path: str | Path) -> SweepSamples:

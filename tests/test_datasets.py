@@ -313,7 +313,8 @@ def test_a_sweep_log_is_enough_to_replay_it(smoke, capsys):
     # ...and the samples, noise included, follow from the state stream and the logged seed.
     assert replay_sweep(log).equal(samples_from_log(log))
     reader = LogReader(log)
-    assert {"/mujoco/state", "/mujoco/keyframe", "/segments", "/tf", "/sweep/mocap"} <= {c.topic for c in reader.channels()}
+    topics = {c.topic for c in reader.channels()}
+    assert {"/mujoco/state", "/mujoco/keyframe", "/segments", "/tf", "/sweep/mocap"} <= topics
     assert len(reader.arrays("/segments")["time"]) == 14  # display channels at 5 Hz over 2.5 s, and the last step
 
 

@@ -24,7 +24,8 @@ from mjsoft.logs.reader import LogError
 from mjsoft.model import arm_mjspec
 from mjsoft.sim import SimulationUnstable
 from mjsoft.spec import ArmSpec, spec_hash
-from mjsoft.sweeps import SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log, samples_from_states
+from mjsoft.sweeps import (SensorNoise, SweepProtocol, SweepSamples, run_sweep, samples_from_log,
+                           samples_from_states)
 from mjsoft.variation import Variation, randomize
 
 LOGS_DIR = "logs"
