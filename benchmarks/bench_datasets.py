@@ -3,6 +3,7 @@
     python benchmarks/bench_datasets.py                 # build tasks/experiment1.toml (2,250 sweeps)
     python benchmarks/bench_datasets.py --limit 50      # a quicker estimate (50 sweeps per config/split)
     python benchmarks/bench_datasets.py --breakdown     # where one sweep's time goes (CPU)
+    python benchmarks/bench_datasets.py --without-recorder   # the same build without the state stream
     python benchmarks/bench_datasets.py --settling      # step responses, settling from rest, ramp lag
     python benchmarks/bench_datasets.py --separability  # can the configurations be told apart?
     python benchmarks/bench_datasets.py --stability     # Euler's stability limit of the arms
@@ -43,13 +44,30 @@ def in_medium(name: str, medium: str):
     return load_arm(name).replace(medium=MediumSpec(kind=medium, **MEDIA[medium]))
 
 
-def build(limit: int | None, workers: int | None, backend: str) -> None:
+class _NoRecorder:
+    """Stands in for mjsoft.logs.Recorder in `--without-recorder`: what the build would cost
+    without the state stream and display channels (a measurement only; datasets always log them)."""
+
+    def __init__(self, *args, **kwargs):
+        pass
+
+    def record(self, force: bool = False) -> None:
+        pass
+
+
+def build(limit: int | None, workers: int | None, backend: str, without_recorder: bool = False) -> None:
     task = load_task(ROOT / "tasks/experiment1.toml")
+    if without_recorder:
+        import mjsoft.sweeps
+
+        # Workers are forked from this process (Linux), so they see the stand-in too.
+        mjsoft.sweeps.Recorder = _NoRecorder
+        print("WITHOUT the Recorder: sweep logs hold only the samples (a comparison, not a dataset)")
     n = len(make_jobs(task, task.seed, limit))
     out = Path(tempfile.mkdtemp(prefix="bench-experiment1-"))
     try:
         print(f"building {task.name}: {n} sweeps into {out} ({backend} backend)", flush=True)
-        load_before = _load()
+        load_before, probe_before = _load(), _step_probe()
         wall = time.perf_counter()
         before = [resource.getrusage(who) for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN)]
         report = build_dataset(task, out / "ds", limit=limit, workers=workers, backend=backend, progress=True)
@@ -67,13 +85,28 @@ def build(limit: int | None, workers: int | None, backend: str) -> None:
         cpu_bound = n * t["sweep_cpu_mean_s"] / t["workers"]
         print(f"CPU-bound estimate (sweep CPU time x sweeps / workers, i.e. without other load on the machine): "
               f"{cpu_bound:.0f} s; load average before the build {load_before}, at its end {_load()}")
+        print(f"machine speed: one mj_step of 80-65-50 at rest took {probe_before:.1f} us before the build, "
+              f"{_step_probe():.1f} us after it (CPU, best of 5 x 2000 steps)")
         if limit is None:
             print(f"target: 120 s or less -> {'met' if wall <= 120 else 'NOT met'}")
         else:
             print(f"extrapolated to 2,250 sweeps: {wall * 2250 / n:.0f} s (target 120 s)")
     finally:
         shutil.rmtree(out, ignore_errors=True)
-    breakdown(task)
+    if not without_recorder:
+        breakdown(task)
+
+
+def _step_probe() -> float:
+    """Microseconds of CPU per mj_step of 80-65-50 underwater from rest: how fast the machine is now."""
+    model = ArmSim(load_arm("80-65-50")).model
+    data = mujoco.MjData(model)
+    best = np.inf
+    for _ in range(5):
+        start = time.process_time()
+        mujoco.mj_step(model, data, nstep=2000)
+        best = min(best, time.process_time() - start)
+    return best / 2000 * 1e6
 
 
 def _load() -> str:
@@ -253,6 +286,8 @@ def main() -> None:
     p.add_argument("--separability", action="store_true")
     p.add_argument("--breakdown", action="store_true", help="only where one sweep's time goes")
     p.add_argument("--stability", action="store_true", help="Euler's stability limit of the arms")
+    p.add_argument("--without-recorder", action="store_true",
+                   help="for comparison: the build without the state stream and display channels")
     args = p.parse_args()
     if args.breakdown:
         breakdown(load_task(ROOT / "tasks/experiment1.toml"))
@@ -264,7 +299,7 @@ def main() -> None:
     if args.separability:
         separability()
     if not (args.settling or args.separability or args.stability):
-        build(args.limit, args.workers, args.backend)
+        build(args.limit, args.workers, args.backend, args.without_recorder)
 
 
 if __name__ == "__main__":

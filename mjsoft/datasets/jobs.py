@@ -127,17 +127,16 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
         raise
     finally:
         mujoco.set_mju_user_warning(previous)
-    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     # An unstable sweep's log is kept (for a look at what went wrong) but never among the data.
     writer.close(summary={"sweep": job.id, "excluded": bool(reason), "reason": reason})
-    result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason, wall_s=wall,
-                       cpu_s=cpu)
+    result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason)
     if root is None:
         result.log_bytes = tmp.read_bytes()
         tmp.unlink()
         os.rmdir(tmpdir)
     else:
         place_log(tmp, Path(root), job.relpath, excluded=bool(reason))
+    result.wall_s, result.cpu_s = time.perf_counter() - start, time.process_time() - cpu  # the log's writing too
     return result
 
 
