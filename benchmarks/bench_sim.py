@@ -120,7 +120,7 @@ def main():
         if fluid:
             err = np.max(np.abs(kappa - kappa_ref)) / np.max(np.abs(kappa_ref)) * 100
             tip_err = np.linalg.norm(tip - tip_ref) * 1000
-            err_text, tip_text = f"{err:15.3f}", f"{tip_err:10.2f}"
+            err_text, tip_text = f"{err:15.4f}", f"{tip_err:10.3f}"
         else:
             err_text, tip_text = f"{'(no water)':>15s}", f"{'':>10s}"
         print(f"{integrator:13s} {dt * 1000:6.2f} {str(fluid):>5s} {sps:9.0f} {rtf:7.1f} {rollout_rtf:11.1f} "
@@ -130,7 +130,7 @@ def main():
     rtf, err_text = results[(chosen[0], chosen[1], True)]
     err = float(err_text)
     print(f"\ntarget: real-time factor >= 100 with curvature error < 2 %: "
-          f"measured RTF {rtf:.0f}, error {err:.3f} % -> {'MET' if rtf >= 100 and err < 2 else 'NOT MET'}")
+          f"measured RTF {rtf:.0f}, error {err:.4f} % -> {'MET' if rtf >= 100 and err < 2 else 'NOT MET'}")
     print("\nwhere a step's time goes (us per step, MuJoCo timers, chosen settings):")
     for name, us in stage_costs(spec).items():
         print(f"  {name:11s} {us:7.1f}")
