@@ -33,7 +33,7 @@ from mjsoft.logs import LogWriter  # noqa: E402
 from mjsoft.model import arm_mjspec  # noqa: E402
 from mjsoft.reference import load_arm  # noqa: E402
 from mjsoft.sim import ArmSim, SimulationUnstable  # noqa: E402
-from mjsoft.spec import MEDIA, MediumSpec, SimulationSpec  # noqa: E402
+from mjsoft.spec import MediumSpec, SimulationSpec  # noqa: E402
 from mjsoft.sweeps import NO_NOISE, SweepProtocol, ramp_tracking_error, run_sweep, step_response  # noqa: E402
 from mjsoft.variation import Variation, randomize  # noqa: E402
 
@@ -41,7 +41,7 @@ ARMS = ("80-65-50", "80-65-35", "80-50-35")
 
 
 def in_medium(name: str, medium: str):
-    return load_arm(name).replace(medium=MediumSpec(kind=medium, **MEDIA[medium]))
+    return load_arm(name).replace(medium=MediumSpec.named(medium))
 
 
 class _NoRecorder:

@@ -23,7 +23,7 @@ from mjsoft.kinematics import PCCArm, world_to_arm
 from mjsoft.quasistatic import QuasistaticModel, literal_system_residual
 from mjsoft.reference import load_arm
 from mjsoft.sim import ArmSim
-from mjsoft.spec import MEDIA, MediumSpec
+from mjsoft.spec import MediumSpec
 from mjsoft.units import PSI
 
 WIDTHS = ("80", "65", "50", "35")
@@ -39,7 +39,7 @@ def best_time(fn, repeat):
 
 
 def in_medium(spec, kind):
-    return spec.replace(medium=MediumSpec(kind=kind, **MEDIA[kind]))
+    return spec.replace(medium=MediumSpec.named(kind))
 
 
 # --- speed -----------------------------------------------------------------------------------------

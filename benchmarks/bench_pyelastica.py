@@ -58,7 +58,7 @@ from mjsoft.layout import arm_layout  # noqa: E402
 from mjsoft.model import GRAVITY, arm_model  # noqa: E402
 from mjsoft.reference import load_arm  # noqa: E402
 from mjsoft.sim import ArmSim  # noqa: E402
-from mjsoft.spec import MEDIA, MediumSpec  # noqa: E402
+from mjsoft.spec import MediumSpec  # noqa: E402
 from mjsoft.sweeps import NO_NOISE, SweepProtocol, run_sweep  # noqa: E402
 from mjsoft.units import PSI  # noqa: E402
 
@@ -332,7 +332,7 @@ def main() -> None:
     args = p.parse_args()
 
     # 1. Unloaded (no gravity, one segment, held): both against the closed form.
-    single = load_arm("80").replace(medium=MediumSpec(kind="air", **MEDIA["air"]), gravity=False)
+    single = load_arm("80").replace(medium=MediumSpec.named("air"), gravity=False)
     seg = single.segments[0]
     f = float(free_strain(seg.actuator.pressure_rating, seg.actuator))
     closed = -f / (2 * seg.offset * (1 + f / 2))
@@ -344,7 +344,7 @@ def main() -> None:
 
     # 2. The sweep, timed: mjsoft at its reference step and at a coarse one (Euler stays stable
     # there; the curve moves by well under the motion-capture noise of 0.021 1/m).
-    spec = load_arm("80-65-50").replace(medium=MediumSpec(kind="air", **MEDIA["air"]))
+    spec = load_arm("80-65-50").replace(medium=MediumSpec.named("air"))
     protocol = SweepProtocol(rest_time=1.0, ramp_time=args.ramp, hold_time=args.hold, samples=100)
     duration = protocol.ramp(1.0).duration
     print(f"sweep: 80-65-50 in air, base segment; rest 1 s, ramp {args.ramp:g} s to "

@@ -45,7 +45,6 @@ import difflib
 import math
 import os
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
@@ -58,7 +57,7 @@ from mjsoft.logs import LogWriter, Recorder
 from mjsoft.model import GRAVITY, add_welded_base, arm_mjcf, pointing_quat, set_inertial
 from mjsoft.reference import load_arm
 from mjsoft.sim import ArmSim, Wrench, weld_wrench
-from mjsoft.spec import ArmSpec, SegmentSpec, SpecError, choice, from_table, quantity
+from mjsoft.spec import ArmSpec, SegmentSpec, SpecError, choice, from_table, load_toml, quantity, validate
 from mjsoft.variation import Variation, randomize
 
 TASKS_DIR = Path(__file__).resolve().parent.parent / "tasks"
@@ -91,25 +90,8 @@ def paper_figures(amplitude: float, frequency: float) -> tuple[float | None, flo
 
 
 def _check_values(table: str, obj) -> None:
-    """Bounds of every numeric field of a task table; the message names the field."""
-    for f in dataclasses.fields(obj):
-        rule = f.metadata.get("check", "")
-        value = getattr(obj, f.name)
-        values = value if isinstance(value, tuple) else (value,)
-        if isinstance(value, tuple) and not values:
-            raise SpecError(f"{table}.{f.name}: give at least one value")
-        for i, v in enumerate(values):
-            where = f"{table}.{f.name}" + (f"[{i}]" if isinstance(value, tuple) else "")
-            if isinstance(v, str):
-                continue
-            if not math.isfinite(v):
-                raise SpecError(f"{where}: must be a finite number, got {v!r}")
-            if rule == ">0" and not v > 0:
-                raise SpecError(f"{where}: must be > 0, got {v:g}")
-            if rule == ">=0" and not v >= 0:
-                raise SpecError(f"{where}: must be >= 0, got {v:g}")
-        if "choices" in f.metadata and value not in f.metadata["choices"]:
-            raise SpecError(f"{table}.{f.name}: must be one of {', '.join(f.metadata['choices'])}, got {value!r}")
+    """Bounds of every field of a task table; the message names the field (mjsoft.spec.validate)."""
+    validate(obj, table)
 
 
 def _whole(table: str, obj, name: str) -> None:
@@ -238,19 +220,7 @@ def task_from_dict(data: dict) -> HydroTask:
 
 def load_task(path: str | Path = DEFAULT_TASK) -> HydroTask:
     """Read an experiment file (tasks/hydro.toml). Errors name the file and the field."""
-    path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise SpecError(f"{path}: no such task file") from None
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{path}: not valid TOML ({exc})") from None
-    try:
-        return task_from_dict(data)
-    except SpecError as exc:
-        raise SpecError(f"{path}: {exc}") from None
+    return load_toml(path, task_from_dict, "task")
 
 
 def trial_seed(task: HydroTask, kind: int, values: tuple[float, ...], trial: int) -> np.random.SeedSequence:
@@ -479,7 +449,7 @@ def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask
     wall = time.perf_counter()
     plane = stroke_plane(spec, strokes)
     sim = ArmSim(spec)
-    m, d = sim.model, sim.data
+    m = sim.model
     m.opt.wind[:] = 0.0
     sim.reset(settle=True)
     zero = sim.base_wrench()

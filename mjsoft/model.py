@@ -164,8 +164,10 @@ def _set_options(m: mujoco.MjSpec, spec: ArmSpec) -> None:
     opt.timestep = spec.simulation.timestep
     opt.integrator = INTEGRATORS[spec.simulation.integrator]
     opt.gravity = [0.0, 0.0, -GRAVITY] if spec.gravity else [0.0, 0.0, 0.0]
-    opt.density = spec.medium.density
-    opt.viscosity = spec.medium.viscosity
+    # MuJoCo's fluid model runs when either is non-zero; buoyancy and added mass read the spec's
+    # medium density themselves.
+    opt.density = spec.medium.density if spec.medium.fluid_forces else 0.0
+    opt.viscosity = spec.medium.viscosity if spec.medium.fluid_forces else 0.0
     opt.wind = list(spec.medium.current)
     # The arm never touches itself; a task that adds objects turns contact back on.
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT

@@ -178,11 +178,23 @@ class MediumSpec:
     current: tuple[float, float, float] = quantity("velocity", "", (0.0, 0.0, 0.0), doc="uniform flow, world frame")
     added_mass: bool = field(default=True, metadata={"doc": "carry the strip-theory added mass MuJoCo's fluid "
                                                             "model leaves out"})
+    fluid_forces: bool = field(default=True, metadata={"doc": "drag and lift from MuJoCo's ellipsoid model "
+                                                              "(off by default in air; buoyancy stays)"})
+
+    @classmethod
+    def named(cls, kind: str) -> "MediumSpec":
+        """Water or air with their standard properties (MEDIA)."""
+        if kind not in MEDIA:
+            raise SpecError(f"medium.kind: must be one of {', '.join(MEDIA)}, got {kind!r}")
+        return cls(kind=kind, **MEDIA[kind])
 
 
+# In air the drag and lift on these arms are negligible (a quasi-static sweep of 80-65-50 changes
+# its base curvature by under 5e-4 1/m, tests/test_physics.py) and cost a fifth of each step, so
+# air leaves them out unless a spec turns them on; buoyancy and added mass are kept (free).
 MEDIA = {
-    "water": {"density": 1000.0, "viscosity": 0.0009},
-    "air": {"density": 1.204, "viscosity": 1.81e-5},
+    "water": {"density": 1000.0, "viscosity": 0.0009, "fluid_forces": True},
+    "air": {"density": 1.204, "viscosity": 1.81e-5, "fluid_forces": False},
 }
 
 
@@ -245,7 +257,11 @@ def validate(obj: Any, path: str = "") -> None:
                     raise SpecError(f"{fpath}: must be an integer >= 2, got {value!r}")
                 continue
             if isinstance(value, tuple):
-                if len(value) != 3:
+                # tuple[float, float, float] is a vector; tuple[float, ...] a list of one or more.
+                if f.type.endswith("...]"):
+                    if not value:
+                        raise SpecError(f"{fpath}: give at least one value")
+                elif len(value) != 3:
                     raise SpecError(f"{fpath}: must have 3 components, got {len(value)}")
                 for i, v in enumerate(value):
                     _check(f"{fpath}[{i}]", v, meta["check"], meta["dim"])
@@ -399,23 +415,28 @@ def spec_from_dict(data: dict) -> ArmSpec:
     return ArmSpec(**kwargs)
 
 
-def load_spec(path: str | Path) -> ArmSpec:
-    """Read a spec from TOML. Errors name the file and the field."""
+def load_toml(path: str | Path, build, what: str = "spec"):
+    """Read a TOML file and `build(data)` from it; every error, of reading or of a field, names the file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        data = tomllib.loads(path.read_text())
     except FileNotFoundError:
-        raise SpecError(f"{path}: no such spec file") from None
+        raise SpecError(f"{path}: no such {what} file") from None
+    except IsADirectoryError:
+        raise SpecError(f"{path}: is a folder, not a {what} file") from None
     except OSError as exc:
         raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
-    try:
-        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError(f"{path}: not valid TOML ({exc})") from None
     try:
-        return spec_from_dict(data)
+        return build(data)
     except SpecError as exc:
         raise SpecError(f"{path}: {exc}") from None
+
+
+def load_spec(path: str | Path) -> ArmSpec:
+    """Read a spec from TOML. Errors name the file and the field."""
+    return load_toml(path, spec_from_dict)
 
 
 def spec_to_dict(spec: ArmSpec) -> dict:

@@ -3,7 +3,7 @@ from pathlib import Path
 
 import pytest
 
-from mjsoft.spec import MEDIA, MediumSpec, load_spec
+from mjsoft.spec import MediumSpec, load_spec
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "models"
@@ -14,7 +14,7 @@ def reference(name: str):
 
 
 def in_medium(spec, kind: str):
-    return spec.replace(medium=MediumSpec(kind=kind, **MEDIA[kind]))
+    return spec.replace(medium=MediumSpec.named(kind))
 
 
 def with_timestep(spec, timestep: float, integrator: str | None = None):

@@ -9,7 +9,7 @@ import pytest
 from conftest import in_medium, reference
 from mjsoft.actuator import free_strain
 from mjsoft.layout import BodyLayout, Component, arm_layout, segment_starts, total_mass, tube_inertia
-from mjsoft.model import GRAVITY, actuator_name, set_inertial
+from mjsoft.model import GRAVITY, actuator_name, arm_model, set_inertial
 from mjsoft.sim import ArmSim
 from mjsoft.units import PSI
 
@@ -295,3 +295,22 @@ def test_set_inertial_gives_any_body_its_added_mass_and_buoyancy(added_mass):
     data.xfrc_applied[1, 0] = 1.0  # N, sideways
     mujoco.mj_forward(model, data)
     assert data.qacc[0] == pytest.approx(1.0 / expected, rel=1e-9)
+
+
+def test_air_drag_is_negligible_so_air_leaves_it_out():
+    """Air keeps buoyancy and added mass but, by default, not MuJoCo's drag and lift: on a
+    quasi-static sweep they move the base curvature by far less than motion capture resolves."""
+    spec = in_medium(reference("80-65-50"), "air")
+    assert not spec.medium.fluid_forces and arm_model(spec).opt.density == 0.0
+    with_drag = spec.replace(medium=dataclasses.replace(spec.medium, fluid_forces=True))
+    curves = []
+    for arm in (spec, with_drag):
+        sim = ArmSim(arm)
+        curve = []
+        for k in range(1, 501):  # 0 -> 12 psi in 4 s
+            sim.set_pressure(0, 0, min(k / 500, 1.0) * 12 * PSI)
+            sim.step()
+            if k % 25 == 0:
+                curve.append(sim.curvatures()[0])
+        curves.append(np.array(curve))
+    assert np.max(np.abs(curves[0] - curves[1])) < 1e-3  # motion-capture noise: about 2e-2 1/m

@@ -11,7 +11,7 @@ from mjsoft.model import arm_mjcf
 from mjsoft.protocols import Ramp
 from mjsoft.reference import load_arm
 from mjsoft.sim import SimulationUnstable
-from mjsoft.spec import MEDIA, MediumSpec, SimulationSpec, SpecError, from_table
+from mjsoft.spec import MediumSpec, SimulationSpec, SpecError, from_table
 from mjsoft.logs.replay import check
 from mjsoft.sweeps import (NO_NOISE, SensorNoise, SweepProtocol, run_sweep, sample_steps, samples_from_log,
                            samples_from_states)
@@ -19,7 +19,7 @@ from mjsoft.units import PSI
 
 
 def in_air(name, **changes):
-    return load_arm(name).replace(medium=MediumSpec(kind="air", **MEDIA["air"]), **changes)
+    return load_arm(name).replace(medium=MediumSpec.named("air"), **changes)
 
 
 # --- the schedule ---------------------------------------------------------------------------------

@@ -35,7 +35,7 @@ def register(sub) -> None:
 def run(args) -> int:
     spec = load_arm(args.arm)
     if args.medium:
-        spec = spec.replace(medium=MediumSpec(kind=args.medium, **MEDIA[args.medium]))
+        spec = spec.replace(medium=MediumSpec.named(args.medium))
     if not 0 <= args.segment < spec.n_segments:
         raise UsageError(f"--segment: {spec.name} has segments 0..{spec.n_segments - 1}, got {args.segment}")
     seg = spec.segments[args.segment]

@@ -317,7 +317,6 @@ def actuator_column(spec, segment: int, actuator: int) -> int:
 
 
 def _write_arrays(task, jobs, results, out: Path, seed: int, stitch_count: int):
-    cases = load_cases(task)
     samples = task.protocol.samples
     max_segments = max(c.spec.n_segments for c in task.configurations)
     files, counts = {}, {}

@@ -25,14 +25,13 @@ Errors name the file and the field, like spec files.
 from __future__ import annotations
 
 import dataclasses
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from mjsoft.logs import DISPLAY_RATE
 from mjsoft.logs.writer import COMPRESSION
 from mjsoft.reference import load_arm
-from mjsoft.spec import MEDIA, ArmSpec, MediumSpec, SpecError, choice, from_table, quantity, spec_hash
+from mjsoft.spec import MEDIA, ArmSpec, MediumSpec, SpecError, choice, from_table, load_toml, quantity, spec_hash
 from mjsoft.sweeps import SensorNoise, SweepProtocol
 from mjsoft.variation import Variation
 
@@ -119,19 +118,9 @@ _TOP = ("name", "description", "medium", "seed", "split", "configurations", "pro
 
 
 def load_task(path: str | Path) -> DatasetTask:
+    """Read a dataset task file. Errors name the file and the field."""
     path = Path(path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise SpecError(f"{path}: no such task file") from None
-    except OSError as exc:
-        raise SpecError(f"{path}: cannot read ({exc.strerror})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SpecError(f"{path}: not valid TOML ({exc})") from None
-    try:
-        return task_from_dict(data, base=path.parent, source=str(path))
-    except SpecError as exc:
-        raise SpecError(f"{path}: {exc}") from None
+    return load_toml(path, lambda data: task_from_dict(data, base=path.parent, source=str(path)), "task")
 
 
 def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> DatasetTask:
@@ -207,7 +196,7 @@ def _configuration(raw, index: int, base: Path, medium: str | None) -> Configura
     except SpecError as exc:
         raise SpecError(f"{where}.arm: {exc}") from None
     if medium is not None:
-        spec = spec.replace(medium=MediumSpec(kind=medium, **MEDIA[medium]))
+        spec = spec.replace(medium=MediumSpec.named(medium))
     name = raw.get("name", spec.name)
     if not isinstance(name, str) or not name or "/" in name:
         raise SpecError(f"{where}.name: must be a non-empty string without '/', got {name!r}")
