@@ -46,7 +46,7 @@ from mjsoft.logs import wire
 from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
-from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites
+from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_generalized_force
 from mjsoft.spec import spec_hash
 
 S = mujoco.mjtState
@@ -153,6 +153,11 @@ class Recorder:
         self._dt = float(m.opt.timestep)
         self._n_state = mujoco.mj_stateSize(m, STATE_SPEC)
         self._n_control = mujoco.mj_stateSize(m, self.control_spec)
+        # Where a row keeps the pressures (act) and the commands (ctrl): mj_getState orders by bit.
+        start_act = mujoco.mj_stateSize(m, int(S.mjSTATE_TIME | S.mjSTATE_QPOS | S.mjSTATE_QVEL))
+        self._act_at = slice(start_act, start_act + m.na)
+        self._ctrl_at = (slice(self._n_state, self._n_state + m.nu)
+                         if self.control_spec & int(S.mjSTATE_CTRL) else None)
         # mj_getState orders by bit: with no plugin or plasticity state, FULLPHYSICS | controls is
         # [time qpos qvel act history | controls], one call instead of two.
         self._one_call = mujoco.mj_stateSize(m, int(S.mjSTATE_PLUGIN | S.mjSTATE_PLASTIC)) == 0
@@ -234,7 +239,7 @@ class Recorder:
                 self._keyframe(f"time advanced {t - last:.9g} s, not a whole number of {self._dt:g} s steps")
         elif self._same_instant():
             if force or self._due(t, call):
-                self._capture(t)
+                self._capture(t, None)
             return  # nothing new to log but, perhaps, a frame
         else:
             self._keyframe("state changed without a step" if t == last else "time went back")
@@ -245,35 +250,64 @@ class Recorder:
         else:
             self._get_row(self._row_views[n])
         self._n_rows = n + 1
-        if force or (t >= self._next_frame if self.every is None else call % self.every == 0):
-            self._capture(t)
+        if force:
+            self._capture(t, None)
+        elif self.every is not None:
+            if call % self.every == 0:
+                self._capture(t, self._previous_instant(t))
+        elif t >= self._next_frame:
+            # Due on the grid by the instant the frame will describe: one step back when MuJoCo's
+            # derived data still describe the previous row (then the next call catches a frame
+            # that is not due yet), this instant otherwise.
+            instant = self._previous_instant(t)
+            if instant is None or instant[0] >= self._next_frame:
+                self._capture(t, instant)
         if n + 1 == self.block:
             self._flush_states()
 
     def _due(self, t: float, call: int) -> bool:
         return t >= self._next_frame if self.every is None else call % self.every == 0
 
-    def _capture(self, t: float) -> None:
-        """Copy what the display channels of this instant need; they are computed in batches."""
+    def _capture(self, t: float, instant) -> None:
+        """Copy what the display channels of this instant need; they are computed in batches.
+
+        mj_step leaves MuJoCo's derived data (positions, tendon lengths, constraint forces) at the
+        state the step started from. When that is the state of the previous record() call, one
+        step back, the frame is stamped with that state (its time, command and pressures from its
+        row) and costs no forward pass; otherwise the sim is refreshed to this instant.
+        """
+        d, base = self._data, self._base
+        if instant is None:
+            self.sim.refresh()
+            instant = (t, d.ctrl, d.act)
+        stamp, command, pressure = instant
         if self.every is None:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
-            self._next_frame = (math.floor(t / period + 1e-9) + 1) * period - 1e-9
-        self.sim.refresh()  # positions and forces of this state, not of the one before the step
-        d, base = self._data, self._base
+            self._next_frame = (math.floor(stamp / period + 1e-9) + 1) * period - 1e-9
         time_, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = \
             self._frame_views[self._n_frames]
-        time_[...] = t
-        ctrl[:], act[:] = d.ctrl, d.act
+        time_[...] = stamp
+        ctrl[:], act[:] = command, pressure
         np.take(d.ten_length, self._tendons, out=length)
         np.take(d.site_xpos, self._site_ids, axis=0, out=sites)
         np.take(d.site_xmat, self._mat_ids, axis=0, out=mats)
-        weld[:] = self.sim.weld_generalized_force()
+        weld[:] = weld_generalized_force(self._model, d, self.sim._weld, self.sim._base_dofs)
         base_mat[:], base_pos[:] = d.xmat[base], d.xpos[base]
         body_pos[:], body_quat[:] = d.xpos[1:], d.xquat[1:]
         self._n_frames += 1
         if self._n_frames == FRAME_BATCH:
             self._flush_frames()
+
+    def _previous_instant(self, t: float):
+        """(time, ctrl, act) of the state MuJoCo's derived data describe, when that is the last row."""
+        if self.sim._fresh_time == self._data.time or self._ctrl_at is None:
+            return None  # derived data are this instant's already (or commands are not logged)
+        n = self._n_rows
+        prev = self._rows[n - 2] if n >= 2 else (self._last_row if n == 1 and self._first_row else None)
+        if prev is None or abs(t - self._dt - prev[0]) > 1e-9 * max(1.0, abs(t)):
+            return None
+        return prev[0], prev[self._ctrl_at], prev[self._act_at]
 
     def _get_row(self, row: np.ndarray) -> None:
         m, d = self.sim.model, self.sim.data
@@ -302,6 +336,10 @@ class Recorder:
     # --- writing ------------------------------------------------------------------------------
 
     def _finish(self) -> None:
+        # A frame due at the very last state has not been caught by a following call.
+        if (self.every is None and self._last_time is not None and self._last_time >= self._next_frame
+                and self._data.time == self._last_time):
+            self._capture(self._last_time, None)
         self.flush()
         first = self._wall[0]
         self.writer.add_metadata("mjsoft.recorder.end", {
