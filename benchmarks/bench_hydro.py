@@ -1,11 +1,12 @@
 """Hydrodynamic loads of the moving spatial arm, side by side with 004 (issue 6).
 
-Runs the full experiment of tasks/hydro.toml (4 amplitudes x 3 frequencies x 5 trials, towing at
-4 speeds x 5 trials, the rigid comparison), prints the tables, the ratio of every simulated cell
-to 004's figure, the targets and the trends; then the added mass and the arm's first bending
-mode, what moves the cells that 004 gives figures for (stroke profile, added mass, damping, the
-meaning of "frequency", the zeroing of the transducer), and the drag of the held arm against
-closed forms.
+Runs the full experiment of tasks/hydro.toml (4 amplitudes x 3 frequencies x 5 trials, each cell's
+command matched to its amplitude on the nominal arm unless the task says "static"; towing at
+4 speeds x 5 trials, the rigid comparison), prints the tables, how the matching went, the ratio of
+every simulated cell to 004's figure, the targets and the trends; then the added mass and the
+arm's first bending mode, what moves the cells that 004 gives figures for (the static command,
+stroke profile, added mass, damping, the meaning of "frequency", the zeroing of the transducer;
+each variant with its own matched command), and the drag of the held arm against closed forms.
 
 Targets (issue 6): force < 1 N and torque < 0.08 N m in every cell; 004's trends with amplitude
 and frequency; every cell within a factor of 2 of 004, or an explanation of which modelling
@@ -25,7 +26,8 @@ import mujoco
 import numpy as np
 
 from mjsoft.hydro import (PAPER_FORCE_LIMIT, PAPER_STROKES, PAPER_TORQUE_LIMIT, StrokeTask, load_task, paper_figures,
-                          rigid_table, run_experiment, run_rigid_trial, run_trial, stroke_plane, stroke_table, towing_table)
+                          rigid_table, run_experiment, run_rigid_trial, run_trial, stroke_command, stroke_plane,
+                          stroke_table, towing_table)
 from mjsoft.layout import arm_layout, total_mass, total_volume
 from mjsoft.sim import ArmSim
 
@@ -72,6 +74,21 @@ def trends(cells) -> list[str]:
         ratios = [force[(a, 400)] / force[(a, 300)] for a in amps]
         out.append(f"         force 0.4 Hz / 0.3 Hz: {', '.join(f'{r:.2f}' for r in ratios)} "
                    f"(004: 'remained similar', i.e. about 1)")
+    # Each load as offset + slope x A through the two amplitudes 004 gives (50 and 200 mm): how
+    # fast it grows with the amplitude, and what it would be with no motion at all.
+    for f in freqs:
+        if (lo, f) not in by or (hi, f) not in by or lo != 50 or hi != 200:
+            continue
+        for name, sim, index, unit in (("force", force, 0, "N"), ("torque", torque, 1, "N m")):
+            paper = (PAPER_STROKES.get((lo, f), (None, None))[index], PAPER_STROKES.get((hi, f), (None, None))[index])
+            if None in paper:
+                continue
+            slope = (sim[(hi, f)] - sim[(lo, f)]) / 0.15
+            pslope = (paper[1] - paper[0]) / 0.15
+            out.append(f"         {name} at {f / 1e3:g} Hz as offset + slope x A (50 and 200 mm): sim "
+                       f"{sim[(lo, f)] - slope * 0.05:+.4f} {unit} + {slope:.3f} {unit}/m x A; 004 "
+                       f"{paper[0] - pslope * 0.05:+.4f} {unit} + {pslope:.3f} {unit}/m x A (slope sim/004 "
+                       f"{slope / pslope:.2f})")
     return out
 
 
@@ -101,53 +118,70 @@ def net_weight(spec) -> float:
     return (total_mass(spec) - spec.medium.density * total_volume(spec)) * 9.80665
 
 
-def sensitivity(task, spec, calibration) -> None:
+def sensitivity(task, spec, calibration, commands) -> None:
+    """One nominal trial per variant and cell, each at its own command: matched again for every
+    variant (the amplitude is the cell's A whatever the dynamics), except the static variant."""
     cells = sorted(PAPER_STROKES, key=lambda k: (k[1], k[0]))
     st = task.strokes
 
     damped = spec.replace(segments=tuple(dataclasses.replace(
         s, body=dataclasses.replace(s.body, damping_time=3 * s.body.damping_time)) for s in spec.segments))
+    other_mode = "static" if st.amplitude_mode == "matched" else "matched"
     step = dataclasses.replace(st, profile="step")
     bare = with_added_mass(spec, not spec.medium.added_mass)
     switched = "without added mass" if spec.medium.added_mass else "with added mass"
     variants = [
         ("baseline (task as is)", spec, st, 1.0),
+        (f"{other_mode} command", spec, dataclasses.replace(st, amplitude_mode=other_mode), 1.0),
         ("profile step", spec, step, 1.0),
         (switched, bare, st, 1.0),
         (f"step, {switched}", bare, step, 1.0),
         (f"body damping x3 ({3 * spec.segments[0].body.damping_time * 1e3:.0f} ms)", damped, st, 1.0),
         ("f = one move per 1/f", spec, st, 0.5),
     ]
-    say("\nwhat moves the cells 004 gives figures for (nominal arm, one trial each; calibration of the task "
-        "reused: none of these changes the statics)")
+    say(f"\nwhat moves the cells 004 gives figures for (nominal arm, one trial each, {st.amplitude_mode} amplitude "
+        f"unless the variant says otherwise, the command made again for each variant; calibration of the task "
+        f"reused: none of these changes the statics)")
     head = "  variant                     " + "".join(f"  {a:3d}mm {f / 1e3:.1f}Hz: F T mm" for a, f in cells)
     say(head)
     rows = []
     for name, arm, strokes, fscale in variants:
         wall = time.perf_counter()
-        values = []
+        values, scales = [], []
         for a, f in cells:
-            trial = run_trial(arm, calibration, strokes, a / 1e3, f / 1e3 * fscale)
+            key = (a / 1e3, f / 1e3 * fscale)
+            # The baseline's commands are the experiment's own (same arm, same task).
+            command = (commands[key] if name.startswith("baseline") and key in commands
+                       else stroke_command(arm, calibration, strokes, *key))
+            trial = command.nominal_trial or run_trial(arm, calibration, strokes, *key, scale=command.scale)
             values.append(trial)
-        rows.append((name, values))
+            scales.append(command)
+        rows.append((name, values, scales))
         text = "".join(f"  {t.force:6.3f} {t.torque:6.4f} {t.amplitude * 1e3:3.0f}" for t in values)
         say(f"  {name:28s}{text}  ({time.perf_counter() - wall:.0f} s)")
     say("  " + "-" * (len(head) - 2))
     say("  004                         " + "".join(
         f"  {'  -   ' if PAPER_STROKES[k][0] is None else f'{PAPER_STROKES[k][0]:6.3f}'} "
         f"{'  -   ' if PAPER_STROKES[k][1] is None else f'{PAPER_STROKES[k][1]:6.3f}'} {k[0]:3d}" for k in cells))
-    for name, values in rows:
-        if name in ("baseline (task as is)", "profile step"):
-            say(f"  {name + ', raw':28s}" + "".join(f"  {t.raw_force:6.3f} {t.raw_torque:6.4f}    " for t in values)
-                + f"  (not zeroed: the net weight in water, {net_weight(spec):+.2f} N, included)")
-    say("  ratio sim/004 per variant (force, torque):")
-    for name, values in rows:
-        parts = []
-        for (a, f), t in zip(cells, values):
-            pf, pt = paper_figures(a / 1e3, f / 1e3)
-            parts.append(f"{'-' if pf is None else f'{t.force / pf:.2f}'}/{'-' if pt is None else f'{t.torque / pt:.2f}'}")
-        say(f"    {name:28s} " + "  ".join(f"{p:>10s}" for p in parts))
-    by_name = dict(rows)
+    say(f"  raw (not zeroed: the net weight in water, {net_weight(spec):+.2f} N here, included), force N / torque N m:")
+    for name, values, _ in rows:
+        say(f"  {name + ', raw':28s}" + "".join(f"  {t.raw_force:6.3f} {t.raw_torque:6.4f}    " for t in values))
+    say("  command scale per variant (static pressures for scale x the target offsets; * = flagged):")
+    for name, _, commands_ in rows:
+        say(f"    {name:28s} " + "  ".join(f"{c.scale:9.3f}{'*' if c.flag else ' '}" for c in commands_))
+    for reading, force_of, torque_of in (("zeroed", "force", "torque"), ("raw", "raw_force", "raw_torque")):
+        say(f"  ratio sim/004 per variant, {reading} reading (force/torque):")
+        for name, values, _ in rows:
+            parts, ratios = [], []
+            for (a, f), t in zip(cells, values):
+                pf, pt = paper_figures(a / 1e3, f / 1e3)
+                parts.append(f"{'-' if pf is None else f'{getattr(t, force_of) / pf:.3f}'}/"
+                             f"{'-' if pt is None else f'{getattr(t, torque_of) / pt:.3f}'}")
+                ratios += [getattr(t, n) / v for n, v in ((force_of, pf), (torque_of, pt)) if v is not None]
+            within = sum(0.5 <= r <= 2.0 for r in ratios)
+            say(f"    {name:28s} " + "  ".join(f"{p:>12s}" for p in parts)
+                + f"   {within} of {len(ratios)} within 0.5-2")
+    by_name = {name: values for name, values, _ in rows}
     say("  rigid arm against the soft arm (nominal trial) on the same cells, with and without added mass on both: "
         "dynamic force N / torque N m (inertia and fluid), rigid/soft")
     for name, arm in (("baseline (task as is)", spec), (switched, bare)):
@@ -157,6 +191,79 @@ def sensitivity(task, spec, calibration) -> None:
             parts.append(f"{r.dynamic_force:.3f}/{r.dynamic_torque:.3f} x{r.dynamic_force / soft.dynamic_force:.1f}"
                          f"/x{r.dynamic_torque / soft.dynamic_torque:.1f}")
         say(f"    {name:28s} " + "  ".join(f"{p:>20s}" for p in parts))
+
+
+# --- numerics: the time step and a low-pass filter on the peaks ------------------------------
+
+
+def peaks_filtered(spec, calibration, strokes, a, f, scale, cutoffs) -> dict[float | None, tuple[float, float]]:
+    """Zeroed force and torque peaks over the stroke cycles of one nominal trial, from its log
+    (every step), unfiltered (None) and after a zero-phase 4th-order Butterworth low-pass."""
+    import tempfile
+    from pathlib import Path
+
+    from scipy.signal import butter, filtfilt
+
+    from mjsoft.hydro import TrialLog
+    from mjsoft.logs import LogReader
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "trial.mcap"
+        run_trial(spec, calibration, strokes, a, f, scale=scale,
+                  log_opener=lambda sim: TrialLog(sim, path, spec, {}, 0, 1))
+        w = LogReader(path).arrays("/base/wrench")
+    t = w["time"]
+    force = np.stack([w[f"force.{x}"] for x in "xyz"], axis=1)
+    torque = np.stack([w[f"torque.{x}"] for x in "xyz"], axis=1)
+    force, torque = force - force[0], torque - torque[0]  # the first row is the zeroing state
+    window = t >= t[-1] - strokes.cycles / f + 1e-9
+    fs = 1.0 / np.median(np.diff(t))
+    out = {}
+    for fc in (None, *cutoffs):
+        if fc is None:
+            ff, tt = force, torque
+        else:
+            b, a_ = butter(4, fc / (fs / 2))
+            ff, tt = filtfilt(b, a_, force, axis=0), filtfilt(b, a_, torque, axis=0)
+        out[fc] = (float(np.linalg.norm(ff[window], axis=1).max()), float(np.linalg.norm(tt[window], axis=1).max()))
+    return out
+
+
+def numerics(task, spec, calibration, commands) -> None:
+    cells = sorted(PAPER_STROKES, key=lambda k: (k[1], k[0]))
+    st = task.strokes
+    say("\nnumerics on the cells 004 gives figures for (nominal arm, the experiment's commands)")
+    steps = (0.002, 0.001, 0.0005)
+    peaks = {}
+    for dt in steps:
+        arm = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=dt))
+        for a, f in cells:
+            key = (a / 1e3, f / 1e3)
+            peaks[dt, key] = run_trial(arm, calibration, st, *key, scale=commands[key].scale)
+    say("  time step: peak force / torque change against 0.5 ms, per cell (spec's step: "
+        f"{spec.simulation.timestep * 1e3:g} ms)")
+    for dt in steps[:-1]:
+        parts = []
+        for a, f in cells:
+            key = (a / 1e3, f / 1e3)
+            ref, t = peaks[steps[-1], key], peaks[dt, key]
+            parts.append(f"{t.force / ref.force - 1:+.2%}/{t.torque / ref.torque - 1:+.2%}")
+        say(f"    {dt * 1e3:g} ms: " + "  ".join(parts))
+    say("  low-pass (zero-phase 4th-order Butterworth) on the zeroed wrench, peak change force / torque:")
+    for profile in ("cosine", "step"):
+        strokes = dataclasses.replace(st, profile=profile)
+        parts = {20.0: [], 5.0: []}
+        for a, f in cells:
+            key = (a / 1e3, f / 1e3)
+            scale = (commands[key].scale if profile == st.profile
+                     else stroke_command(spec, calibration, strokes, *key).scale)
+            result = peaks_filtered(spec, calibration, strokes, *key, scale, (20.0, 5.0))
+            raw = result[None]
+            for fc in parts:
+                parts[fc].append((result[fc][0] / raw[0] - 1, result[fc][1] / raw[1] - 1))
+        for fc, values in parts.items():
+            say(f"    {profile:6s} {fc:4.0f} Hz: " + "  ".join(f"{x:+.3%}/{y:+.3%}" for x, y in values)
+                + f"   (largest {max(max(abs(x), abs(y)) for x, y in values):.3%})")
 
 
 # --- drag of the held arm against closed forms ----------------------------------------------
@@ -306,8 +413,23 @@ def main() -> None:
     say(f"\nfull experiment: {experiment_wall:.0f} s wall on one core")
     cal = result.calibration
     say(f"stroke calibration: reach {cal.reach * 1e3:.1f} mm either side at {cal.pressures[-1] / 1e3:g} kPa "
-        f"({2 * cal.reach * 1e3:.0f} mm end to end): every amplitude up to 200 mm is reachable"
-        if all(c.reachable for c in result.strokes) else "some amplitudes are beyond reach (flagged below)")
+        f"({2 * cal.reach * 1e3:.0f} mm end to end)")
+    flagged = [c for c in result.strokes if c.command.flag]
+    say(f"commands ({task.strokes.amplitude_mode}): " + (
+        "; ".join(f"{c.frequency:g} Hz {c.amplitude * 1e3:g} mm: {c.command.flag}" for c in flagged)
+        if flagged else "every cell reaches its A within the rating"))
+    if task.strokes.amplitude_mode == "matched":
+        matched = [c.command for c in result.strokes]
+        tries = [len(c.tried) for c in matched]
+        errors = [abs(c.nominal_amplitude / c.amplitude - 1) for c in matched]
+        say(f"  matching: {min(tries)}-{max(tries)} nominal trials per cell ({sum(tries)} in all), nominal stroke "
+            f"within {max(errors):.1%} of A (tolerance {task.strokes.match_tolerance:.0%}); scales "
+            f"{min(c.scale for c in matched):.3f}-{max(c.scale for c in matched):.3f}; the static command "
+            f"(scale 1) gave " + ", ".join(f"{c.tried[0][1] * 1e3:.0f}" for c in matched) + " mm")
+        spread = [abs(c.stat("amplitude")[0] / c.amplitude - 1) for c in result.strokes]
+        say(f"  trials (varied arms): mean achieved stroke within {max(spread):.1%} of A, std "
+            f"{min(c.stat('amplitude')[1] for c in result.strokes) * 1e3:.1f}-"
+            f"{max(c.stat('amplitude')[1] for c in result.strokes) * 1e3:.1f} mm")
     say("\nstrokes: peak base force and torque (zeroed at rest in still water), mean +- std")
     say(stroke_table(result.strokes))
     lines, within, total = paper_ratios(result.strokes)
@@ -333,9 +455,10 @@ def main() -> None:
     say(rigid_table(result.strokes, result.rigid, task.rigid.mass, total_mass(spec)))
     added_mass_summary(spec)
     wall = time.perf_counter()
-    sensitivity(task, spec, cal)
+    sensitivity(task, spec, cal, result.commands)
+    numerics(task, spec, cal, result.commands)
     drag_closed_forms(spec)
-    say(f"\nsensitivity and drag checks: {time.perf_counter() - wall:.0f} s wall")
+    say(f"\nsensitivity, numerics and drag checks: {time.perf_counter() - wall:.0f} s wall")
 
 
 if __name__ == "__main__":

@@ -18,13 +18,22 @@ How a stroke is made (every choice is stated here and in docs/hydrodynamics.md):
 - Calibration: the static tip offset against that combination's pressure is measured once on
   the nominal arm, at `calibration_levels` pressures from 0 to the rating on each side (slow
   half-cosine ramp between levels, hold, offset averaged over the tail of the hold). Inverting
-  it gives the pressure that puts the tip at a wanted offset: open loop, as 004's arm was
-  programmed from its kinematic model. An amplitude beyond the reach at the rating is flagged
-  and driven at the rating.
+  it gives the pressure that puts the tip at a wanted static offset.
+- Command: the stroke's target offsets, scaled by a per-cell factor, through that inverse. The
+  arm's first bending mode lies inside the stroke band, so the static command (scale 1) misses
+  the amplitude badly; `strokes.amplitude_mode = "matched"` (the default) finds, per (A, f),
+  the scale at which the NOMINAL arm's achieved stroke is A within `match_tolerance` (secant
+  iterations, each a nominal trial: deterministic), since 004 moved its arm between two points A
+  apart and the loads belong to the amplitude reached. The scale is capped where the command's
+  peak reaches the pressure rating; an A still out of reach there is driven at that cap and
+  flagged. "static" keeps scale 1: open loop from the static calibration, the amplitude as it
+  comes (also flagged where A/2 is beyond the static reach). The seeded trials then run that
+  command; they vary the arm, so their amplitudes scatter around A.
 - Frequency f: one stroke cycle, there and back, takes 1/f; each point-to-point move takes 1/(2f).
   Profile "cosine": smooth half-cosine moves back to back (the target offset is -A/2 cos 2 pi f t);
   "step": the valves switch to the far point at each half period. The command reaches the
-  chambers through the spec's pressure lag. The achieved amplitude is measured and reported.
+  chambers through the spec's pressure lag. The achieved amplitude (peak-to-peak tip offset
+  along the stroke over the stroke cycles) is measured and reported.
 - Reading: the transducer is zeroed with the arm at rest, unpressurized, in still water, as a
   lab zeroes it before a run; a trial's force and torque are the peaks of the magnitudes of the
   zeroed force and torque vectors over the stroke cycles. The raw (unzeroed) peaks and the
@@ -118,10 +127,16 @@ class StrokeTask:
     direction: float = quantity("angle", "", 0.0, doc="stroke direction in the world horizontal plane, from +x")
     approach_time: float = quantity("time", ">0", 2.0, doc="half-cosine move from rest to the start point")
     hold_time: float = quantity("time", ">=0", 4.0, doc="hold at the start point before the strokes")
+    amplitude_mode: str = choice(("matched", "static"), "matched",
+                                 doc="matched: the command scaled per cell until the nominal arm's stroke is A; "
+                                     "static: the static calibration as is (open loop)")
+    match_tolerance: float = quantity("", "(0,1)", 0.02, doc="relative tolerance on the nominal arm's stroke")
+    match_iterations: int = quantity("", ">0", 8, doc="most nominal trials spent matching one cell")
 
     def __post_init__(self):
         _whole("strokes", self, "trials")
         _whole("strokes", self, "cycles")
+        _whole("strokes", self, "match_iterations")
         _check_values("strokes", self)
 
 
@@ -440,9 +455,12 @@ def target_offset(t: float, amplitude: float, frequency: float, profile: str) ->
 
 def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask, amplitude: float,
               frequency: float, current: np.ndarray | None = None,
-              log_opener: Callable[[ArmSim], "TrialLog"] | None = None) -> Trial:
+              log_opener: Callable[[ArmSim], "TrialLog"] | None = None, scale: float = 1.0) -> Trial:
     """Rest (transducer zeroed), approach the start point, hold, then `strokes.cycles` stroke cycles.
 
+    The command at every step is the static pressure for `scale` times the target offset (scale 1:
+    the static calibration as is; a StrokeCommand's scale: the matched stroke), approach and hold
+    included, so the command is one smooth signal.
     `current` (m/s, world) is switched on after zeroing, before the approach: towing.
     `log_opener(sim)` opens the trial's log (a TrialLog), recorded from the zeroing on.
     """
@@ -458,7 +476,7 @@ def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask
         m.opt.wind[:] = current
     log = log_opener(sim) if log_opener is not None else None
     try:
-        trial = _run_trial(sim, spec, calibration, strokes, amplitude, frequency, plane, zero, rest, log)
+        trial = _run_trial(sim, spec, calibration, strokes, amplitude, frequency, plane, zero, rest, log, scale)
     except BaseException:
         if log is not None:
             log.abandon()
@@ -468,14 +486,14 @@ def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask
     return dataclasses.replace(trial, wall_time=time.perf_counter() - wall)
 
 
-def _run_trial(sim, spec, calibration, strokes, amplitude, frequency, plane, zero, rest, log) -> Trial:
+def _run_trial(sim, spec, calibration, strokes, amplitude, frequency, plane, zero, rest, log, scale) -> Trial:
     m, d = sim.model, sim.data
     mount = np.array(spec.base.position)
     dt = m.opt.timestep
     start = -amplitude / 2
 
     def advance(offset: float) -> None:
-        d.ctrl[:] = plane.pressures(calibration.pressure_for(offset))
+        d.ctrl[:] = plane.pressures(calibration.pressure_for(scale * offset))
         sim.step()
         if log is not None:
             log.record()
@@ -504,6 +522,115 @@ def _run_trial(sim, spec, calibration, strokes, amplitude, frequency, plane, zer
                  wall_time=0.0)
 
 
+# --- the command of a cell: static, or matched to the amplitude --------------------------------
+
+
+@dataclass(frozen=True)
+class StrokeCommand:
+    """The pressure command of one (A, f) stroke: the static pressure for `scale` x the target offset.
+
+    `tried` lists every (scale, nominal arm's achieved amplitude) the matching ran, in order;
+    `nominal_amplitude` is the one at `scale` (None where nothing was run: static mode).
+    """
+
+    amplitude: float
+    frequency: float
+    mode: str  # "matched" or "static"
+    scale: float
+    reachable: bool  # matched: A reached within the rating; static: A/2 within the static reach
+    converged: bool  # matched: within the tolerance (static: True, nothing to match)
+    nominal_amplitude: float | None = None
+    tried: tuple[tuple[float, float], ...] = ()
+    nominal_trial: "Trial | None" = field(default=None, compare=False, repr=False)  # the nominal trial at `scale`
+
+    @property
+    def flag(self) -> str:
+        """What the table says beside the cell, "" when there is nothing to say."""
+        if not self.reachable:
+            return ("beyond reach: largest reachable, command peak at the rating" if self.mode == "matched"
+                    else "beyond the static reach: driven at the rating")
+        if not self.converged:
+            return f"not matched within {len(self.tried)} trials"
+        return ""
+
+
+@dataclass(frozen=True)
+class ScaleMatch:
+    scale: float
+    achieved: float
+    reachable: bool
+    converged: bool
+    tried: tuple[tuple[float, float], ...]
+
+
+def match_scale(achieved: Callable[[float], float], target: float, top: float, tolerance: float,
+                iterations: int) -> ScaleMatch:
+    """The scale s in (0, top] at which achieved(s) = target within `tolerance` (relative).
+
+    achieved(s) grows with s and is nearly proportional to it (the static inverse has taken out
+    the arm's stiffening; what is left is the drag's): start at s = 1 (the static command), take
+    one proportional step, then secant steps, never past `top` (the command's peak at the
+    pressure rating). Short at `top`: beyond reach, `top` returned. At most `iterations` calls.
+    """
+    tried: list[tuple[float, float]] = []
+
+    def run(scale: float) -> float:
+        value = float(achieved(scale))
+        tried.append((scale, value))
+        return value
+
+    def within(value: float) -> bool:
+        return abs(value - target) <= tolerance * target
+
+    scale = min(1.0, top)
+    value = run(scale)
+    while not within(value) and len(tried) < iterations:
+        if scale >= top and value < target:
+            break  # the rating caps the command: beyond reach
+        step = None
+        if len(tried) >= 2:
+            (s0, a0), (s1, a1) = tried[-2], tried[-1]
+            if (a1 - a0) * (s1 - s0) > 0:
+                step = s1 + (target - a1) * (s1 - s0) / (a1 - a0)
+        if step is None or step <= 0:
+            step = scale * target / value if value > 0 else 2 * scale
+        scale = min(step, top)
+        value = run(scale)
+    best = min(tried, key=lambda t: abs(t[1] - target))
+    if within(best[1]):
+        return ScaleMatch(best[0], best[1], True, True, tuple(tried))
+    at_top = [t for t in tried if t[0] >= top]
+    if at_top and at_top[-1][1] < target:
+        return ScaleMatch(top, at_top[-1][1], False, False, tuple(tried))
+    return ScaleMatch(best[0], best[1], True, False, tuple(tried))
+
+
+def stroke_command(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask, amplitude: float,
+                   frequency: float) -> StrokeCommand:
+    """The command of one cell, as `strokes.amplitude_mode` says, for the nominal arm `spec`
+    (matched: nominal trials in still water, read as the table reads the trials)."""
+    top = calibration.reach / (amplitude / 2)  # the scale at which the command's peak is the rating
+    if strokes.amplitude_mode == "static":
+        return StrokeCommand(amplitude, frequency, "static", 1.0, reachable=top >= 1.0, converged=True)
+
+    trials: dict[float, Trial] = {}
+
+    def achieved(scale: float) -> float:
+        trials[scale] = run_trial(spec, calibration, strokes, amplitude, frequency, scale=scale)
+        return trials[scale].amplitude
+
+    m = match_scale(achieved, amplitude, top, strokes.match_tolerance, strokes.match_iterations)
+    return StrokeCommand(amplitude, frequency, "matched", m.scale, m.reachable, m.converged, m.achieved, m.tried,
+                         trials[m.scale])
+
+
+def _command_note(c: StrokeCommand) -> str:
+    if c.mode == "static":
+        return "static command (scale 1)"
+    steps = ", ".join(f"{s:.3f} -> {a * 1e3:.1f} mm" for s, a in c.tried)
+    return f"scale {steps}" + (f" ({c.flag})" if c.flag else "")
+
+
 # --- cells -----------------------------------------------------------------------------------
 
 
@@ -517,7 +644,11 @@ class StrokeCell:
     amplitude: float
     frequency: float
     trials: tuple[Trial, ...]
-    reachable: bool  # A/2 within the calibrated reach at the rating
+    command: StrokeCommand  # the one command every trial of the cell ran
+
+    @property
+    def reachable(self) -> bool:
+        return self.command.reachable
 
     def stat(self, name: str) -> tuple[float, float]:
         return _mean_std([getattr(t, name) for t in self.trials])
@@ -532,6 +663,7 @@ class TowingCell:
     speed: float
     direction: tuple[float, float, float]  # world unit vector of the current
     trials: tuple[Trial, ...]
+    command: StrokeCommand  # the same at every speed: matched (or not) in still water
 
     def stat(self, name: str) -> tuple[float, float]:
         return _mean_std([getattr(t, name) for t in self.trials])
@@ -557,6 +689,8 @@ class HydroResult:
     strokes: list[StrokeCell] = field(default_factory=list)
     towing: list[TowingCell] = field(default_factory=list)
     rigid: list[RigidCell] = field(default_factory=list)
+    # Every cell's command, keyed by (amplitude, frequency): made once, shared by strokes and towing.
+    commands: "dict[tuple[float, float], StrokeCommand]" = field(default_factory=dict)
 
 
 Progress = Callable[[str], None]
@@ -566,28 +700,52 @@ def _quiet(_: str) -> None:
     pass
 
 
+Commands = dict[tuple[float, float], StrokeCommand]
+
+
+def cell_command(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, amplitude: float,
+                 frequency: float, commands: Commands | None = None, progress: Progress = _quiet) -> StrokeCommand:
+    """The command of a cell: from `commands` where it is there, else made (and kept there).
+    A `commands` dict belongs to one task and arm: its keys do not say the profile or the arm."""
+    key = (amplitude, frequency)
+    if commands is not None and key in commands:
+        return commands[key]
+    wall = time.perf_counter()
+    command = stroke_command(task.arm_spec(spec), calibration, task.strokes, amplitude, frequency)
+    if command.mode == "matched":
+        progress(f"matched {frequency:g} Hz, {amplitude * 1e3:g} mm on the nominal arm: {_command_note(command)} "
+                 f"({time.perf_counter() - wall:.1f} s)")
+    if commands is not None:
+        commands[key] = command
+    return command
+
+
 def run_strokes(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, progress: Progress = _quiet,
-                logs: "TrialLogs | None" = None) -> list[StrokeCell]:
-    """Every amplitude at every frequency, `strokes.trials` seeded trials each."""
+                logs: "TrialLogs | None" = None, commands: Commands | None = None) -> list[StrokeCell]:
+    """Every amplitude at every frequency, `strokes.trials` seeded trials each, all running the
+    cell's command (taken from `commands` where it is there, else made and put there)."""
     spec = task.arm_spec(spec)
     st = task.strokes
+    commands = {} if commands is None else commands
     cells = []
     total = len(st.amplitudes) * len(st.frequencies) * st.trials
     done = 0
     for f in st.frequencies:
         for a in st.amplitudes:
+            command = cell_command(task, spec, calibration, a, f, commands, progress)
             trials = []
             for k in range(st.trials):
                 arm = randomize(spec, trial_seed(task, STROKES, (a, f), k), task.variation)
                 opener = _opener(logs, task, arm, f"stroke-f{f * 1e3:.0f}mHz-A{a * 1e3:.0f}mm-t{k}",
-                                 {"experiment": "strokes", "amplitude_m": a, "frequency_hz": f, "trial": k})
-                trial = run_trial(arm, calibration, st, a, f, log_opener=opener)
+                                 {"experiment": "strokes", "amplitude_m": a, "frequency_hz": f, "trial": k,
+                                  "amplitude_mode": command.mode, "command_scale": command.scale})
+                trial = run_trial(arm, calibration, st, a, f, log_opener=opener, scale=command.scale)
                 trials.append(trial)
                 done += 1
                 progress(f"[{done}/{total}] stroke {f:g} Hz, {a * 1e3:g} mm, trial {k + 1}: "
                          f"force {trial.force:.3f} N, torque {trial.torque:.4f} N m, "
                          f"amplitude {trial.amplitude * 1e3:.0f} mm ({trial.wall_time:.1f} s)")
-            cells.append(StrokeCell(a, f, tuple(trials), reachable=a / 2 <= calibration.reach))
+            cells.append(StrokeCell(a, f, tuple(trials), command))
     return cells
 
 
@@ -599,10 +757,13 @@ def current_direction(strokes: StrokeTask, towing: TowingTask) -> np.ndarray:
 
 
 def run_towing(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, progress: Progress = _quiet,
-               logs: "TrialLogs | None" = None) -> list[TowingCell]:
-    """The arm undulating in a uniform current (Galilean: towing it through still water)."""
+               logs: "TrialLogs | None" = None, commands: Commands | None = None) -> list[TowingCell]:
+    """The arm undulating in a uniform current (Galilean: towing it through still water), every
+    speed with the one command of (towing.amplitude, towing.frequency) in still water: as 004
+    programmed the same stroke at every towing speed."""
     spec = task.arm_spec(spec)
     tw = task.towing
+    command = cell_command(task, spec, calibration, tw.amplitude, tw.frequency, commands, progress)
     direction = current_direction(task.strokes, tw)
     cells = []
     total = len(tw.speeds) * tw.trials
@@ -613,14 +774,15 @@ def run_towing(task: HydroTask, spec: ArmSpec, calibration: StrokeCalibration, p
             arm = randomize(spec, trial_seed(task, TOWING, (u,), k), task.variation)
             arm = arm.replace(medium=dataclasses.replace(arm.medium, current=tuple(u * direction)))
             opener = _opener(logs, task, arm, f"towing-{u * 1e3:.0f}mmps-t{k}",
-                             {"experiment": "towing", "speed_m_s": u, "trial": k})
+                             {"experiment": "towing", "speed_m_s": u, "trial": k,
+                              "amplitude_mode": command.mode, "command_scale": command.scale})
             trial = run_trial(arm, calibration, task.strokes, tw.amplitude, tw.frequency, current=u * direction,
-                              log_opener=opener)
+                              log_opener=opener, scale=command.scale)
             trials.append(trial)
             done += 1
             progress(f"[{done}/{total}] towing {u:g} m/s, trial {k + 1}: drag {np.array(trial.mean_force) @ direction:.3f} N, "
                      f"force {trial.force:.3f} N, torque {trial.torque:.4f} N m ({trial.wall_time:.1f} s)")
-        cells.append(TowingCell(u, tuple(float(v) for v in direction), tuple(trials)))
+        cells.append(TowingCell(u, tuple(float(v) for v in direction), tuple(trials), command))
     return cells
 
 
@@ -846,7 +1008,8 @@ def run_rigid(task: HydroTask, spec: ArmSpec, progress: Progress = _quiet) -> li
 def run_experiment(task: HydroTask, spec: ArmSpec | None = None, *, strokes: bool = True, towing: bool = True,
                    rigid: bool = True, progress: Progress = _quiet, logs: TrialLogs | None = None) -> HydroResult:
     """Calibrate the stroke on the nominal arm (the task's, or `spec`, with the task's added-mass
-    choice), then run the parts asked for."""
+    choice), then run the parts asked for; each cell's command is made once (matched on the
+    nominal arm, or static, as the task says) and every trial of the cell runs it."""
     spec = task.arm_spec(spec)
     progress(f"calibrating the stroke of {spec.name} ({task.calibration_levels} pressures each side)")
     wall = time.perf_counter()
@@ -855,9 +1018,9 @@ def run_experiment(task: HydroTask, spec: ArmSpec | None = None, *, strokes: boo
              f"{calibration.minus[-1] * 1e3:.1f} mm either side ({time.perf_counter() - wall:.1f} s)")
     result = HydroResult(task, spec, calibration)
     if strokes:
-        result.strokes = run_strokes(task, spec, calibration, progress, logs)
+        result.strokes = run_strokes(task, spec, calibration, progress, logs, result.commands)
     if towing:
-        result.towing = run_towing(task, spec, calibration, progress, logs)
+        result.towing = run_towing(task, spec, calibration, progress, logs, result.commands)
     if rigid:
         result.rigid = run_rigid(task, spec, progress)
     return result
@@ -874,16 +1037,22 @@ def _ratio(value: float, paper: float | None) -> str:
     return f"{value / paper:5.2f}" if paper else "    -"
 
 
+def _nominal(c: StrokeCommand) -> str:
+    return "-" if c.nominal_amplitude is None else f"{c.nominal_amplitude * 1e3:.1f}"
+
+
 def stroke_table(cells: list[StrokeCell]) -> str:
-    """Mean +- std per cell and the ratio to 004 where it gives a figure."""
-    lines = ["  f Hz   A mm   achieved mm   force N           torque N m          "
+    """Mean +- std per cell and the ratio to 004 where it gives a figure; the command's scale and
+    the nominal arm's stroke at it (matched mode), the trials' achieved strokes."""
+    lines = ["  f Hz   A mm   scale  nominal mm   achieved mm   force N           torque N m          "
              "004 F N  sim/004   004 T N m  sim/004   raw F N   raw T N m"]
     for c in cells:
         pf, pt = c.paper
         force, torque = c.stat("force"), c.stat("torque")
-        flag = "" if c.reachable else "  (beyond reach: driven at the rating)"
+        flag = f"  ({c.command.flag})" if c.command.flag else ""
         lines.append(
-            f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {_pm(tuple(v * 1e3 for v in c.stat('amplitude')), 0):>11s}"
+            f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {c.command.scale:5.3f}  {_nominal(c.command):>10s}"
+            f"   {_pm(tuple(v * 1e3 for v in c.stat('amplitude')), 0):>11s}"
             f"   {_pm(force, 3):>15s}   {_pm(torque, 4):>17s}"
             f"   {pf if pf is not None else '-':>6}   {_ratio(force[0], pf)}"
             f"   {pt if pt is not None else '-':>9}   {_ratio(torque[0], pt)}"
@@ -892,33 +1061,43 @@ def stroke_table(cells: list[StrokeCell]) -> str:
 
 
 def towing_table(cells: list[TowingCell]) -> str:
-    lines = ["  U m/s   drag N (mean along current)   peak force N      peak torque N m     achieved mm"]
+    lines = []
+    if cells:
+        c = cells[0].command
+        nominal = f", nominal arm in still water {c.nominal_amplitude * 1e3:.1f} mm" if c.nominal_amplitude else ""
+        lines.append(f"  command: A = {c.amplitude * 1e3:g} mm at {c.frequency:g} Hz, {c.mode}, scale {c.scale:.3f}"
+                     + nominal + (f" ({c.flag})" if c.flag else "") + "; the same at every speed")
+    lines.append("  U m/s   drag N (mean along current)   peak force N      peak torque N m     achieved mm")
     for c in cells:
         lines.append(f"  {c.speed:5.2f}   {_pm(c.drag(), 3):>27s}   {_pm(c.stat('force'), 3):>15s}"
-                     f"   {_pm(c.stat('torque'), 4):>17s}   {c.stat('amplitude')[0] * 1e3:9.0f}")
+                     f"   {_pm(c.stat('torque'), 4):>17s}   {_pm(tuple(v * 1e3 for v in c.stat('amplitude')), 0):>11s}")
     return "\n".join(lines)
 
 
 def rigid_table(strokes: list[StrokeCell], rigid: list[RigidCell], rigid_mass: float, soft_mass: float) -> str:
-    """The rigid arm against the soft arm, cell by cell (soft: mean over trials)."""
+    """The rigid arm against the soft arm, cell by cell (soft: mean over trials), with the tip
+    strokes each achieved (the rigid arm follows the programmed A; the soft arm reaches A where
+    its command is matched)."""
     soft = {(c.amplitude, c.frequency): c for c in strokes}
     lines = [f"  rigid arm {rigid_mass:.3g} kg vs soft arm {soft_mass:.3g} kg; peaks of the zeroed reading, and of its "
              "dynamic part (inertia and fluid: the reading less weight and buoyancy in the current shape)",
-             "  f Hz   A mm   rigid F N  soft F N  ratio   rigid T N m  soft T N m  ratio"
+             "  f Hz   A mm   tip mm rigid/soft   rigid F N  soft F N  ratio   rigid T N m  soft T N m  ratio"
              "  | dynamic: rigid F  soft F  ratio   rigid T  soft T  ratio"]
     for c in rigid:
         s = soft.get((c.amplitude, c.frequency))
         r = c.rigid
         if s is None:
-            lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {r.force:9.3f}        -        -   "
+            lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {r.amplitude * 1e3:9.0f}/-      "
+                         f"{r.force:9.3f}        -        -   "
                          f"{r.torque:11.3f}          -       -  |           {r.dynamic_force:6.3f}       -      -"
                          f"   {r.dynamic_torque:7.3f}      -      -")
             continue
         sf, st, sdf, sdt = (s.stat(n)[0] for n in ("force", "torque", "dynamic_force", "dynamic_torque"))
-        lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {r.force:9.3f}  {sf:8.3f}  {r.force / sf:5.1f}"
-                     f"   {r.torque:11.3f}  {st:10.4f}  {r.torque / st:5.1f}  |           {r.dynamic_force:6.3f}"
-                     f"  {sdf:6.3f}  {r.dynamic_force / sdf:5.1f}   {r.dynamic_torque:7.3f}  {sdt:6.4f}"
-                     f"  {r.dynamic_torque / sdt:5.1f}")
+        tips = f"{r.amplitude * 1e3:.0f}/{s.stat('amplitude')[0] * 1e3:.0f}"
+        lines.append(f"  {c.frequency:4.2f}  {c.amplitude * 1e3:5.0f}   {tips:>17s}   {r.force:9.3f}  {sf:8.3f}"
+                     f"  {r.force / sf:5.1f}   {r.torque:11.3f}  {st:10.4f}  {r.torque / st:5.1f}  |           "
+                     f"{r.dynamic_force:6.3f}  {sdf:6.3f}  {r.dynamic_force / sdf:5.1f}   {r.dynamic_torque:7.3f}"
+                     f"  {sdt:6.4f}  {r.dynamic_torque / sdt:5.1f}")
     return "\n".join(lines)
 
 
@@ -927,6 +1106,12 @@ def _trial_dict(t: Trial) -> dict:
             "dynamic_force_n": t.dynamic_force, "dynamic_torque_nm": t.dynamic_torque,
             "achieved_amplitude_m": t.amplitude, "mean_force_n": list(t.mean_force),
             "peak_pressure_pa": t.peak_pressure}
+
+
+def _command_dict(c: StrokeCommand) -> dict:
+    return {"amplitude_mode": c.mode, "command_scale": c.scale, "matched": c.mode == "matched" and c.converged,
+            "nominal_achieved_amplitude_m": c.nominal_amplitude,
+            "match_trials": [{"scale": sc, "nominal_achieved_amplitude_m": a} for sc, a in c.tried]}
 
 
 def result_json(result: HydroResult) -> dict:
@@ -940,6 +1125,7 @@ def result_json(result: HydroResult) -> dict:
                         "force_n_mean": fm, "force_n_std": fs, "torque_nm_mean": tm, "torque_nm_std": ts,
                         "paper_force_n": pf, "paper_torque_nm": pt})
         details.append({"amplitude_m": c.amplitude, "frequency_hz": c.frequency, "reachable": c.reachable,
+                        **_command_dict(c.command),
                         "force_ratio_to_paper": fm / pf if pf else None,
                         "torque_ratio_to_paper": tm / pt if pt else None,
                         "achieved_amplitude_m_mean": c.stat("amplitude")[0],
@@ -965,6 +1151,10 @@ def result_json(result: HydroResult) -> dict:
         "strokes": strokes,
         "towing": towing,
         "stroke_details": details,
+        "towing_command": ({"amplitude_m": result.towing[0].command.amplitude,
+                            "frequency_hz": result.towing[0].command.frequency,
+                            "reachable": result.towing[0].command.reachable,
+                            **_command_dict(result.towing[0].command)} if result.towing else None),
         "rigid": rigid,
         "calibration": {"pressure_pa": cal.pressures.tolist(), "offset_plus_m": cal.plus.tolist(),
                         "offset_minus_m": cal.minus.tolist()},
@@ -1012,8 +1202,9 @@ def plot_strokes(result: HydroResult, path: str | Path) -> Path:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     st = result.task.strokes
-    fig.suptitle(f"{result.spec.name}, point-to-point strokes in water: {st.profile} profile, added mass "
-                 f"{'on' if result.spec.medium.added_mass else 'off'}\nzeroed at rest; mean +- std of {st.trials} trials; squares: 004",
+    fig.suptitle(f"{result.spec.name}, point-to-point strokes in water: {st.profile} profile, {st.amplitude_mode} "
+                 f"amplitude, added mass {'on' if result.spec.medium.added_mass else 'off'}\nzeroed at rest; "
+                 f"mean +- std of {st.trials} trials; squares: 004",
                  fontsize=10)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -1025,6 +1216,7 @@ def plot_strokes(result: HydroResult, path: str | Path) -> Path:
 
 
 __all__ = ["HydroTask", "StrokeTask", "TowingTask", "RigidArmSpec", "load_task", "run_experiment",
-           "calibrate", "run_trial", "run_strokes", "run_towing", "run_rigid", "stroke_table", "towing_table",
+           "calibrate", "StrokeCommand", "stroke_command", "match_scale", "cell_command", "run_trial",
+           "run_strokes", "run_towing", "run_rigid", "stroke_table", "towing_table",
            "rigid_table", "result_json", "plot_strokes", "PAPER_STROKES", "paper_figures",
            "static_wrench", "RigidArmSim", "rigid_link_layout"]

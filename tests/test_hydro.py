@@ -14,8 +14,9 @@ import pytest
 from conftest import ROOT, reference
 from mjsoft.cli import main
 from mjsoft.hydro import (RIGID_LINK, HydroTask, RigidArmSim, RigidArmSpec, StrokeTask, TowingTask, bending_weights,
-                          calibrate, current_direction, load_task, paper_figures, rigid_path, run_strokes, run_towing,
-                          static_wrench, stroke_plane, task_from_dict, trial_seed)
+                          calibrate, current_direction, load_task, match_scale, paper_figures, rigid_path, run_strokes,
+                          run_towing, run_trial, static_wrench, stroke_command, stroke_plane, task_from_dict,
+                          trial_seed)
 from mjsoft.layout import arm_layout, total_mass, total_volume
 from mjsoft.logs import LogReader
 from mjsoft.model import BASE_BODY, GRAVITY
@@ -200,7 +201,7 @@ def test_moving_soft_arm_base_wrench_is_its_momentum_change():
     # At 0.5 ms. At the spec's 2 ms the vertical force departs from the momentum balance by 5 % of
     # the peak under this fast axial pumping: the reading comes from the forward pass, and Euler
     # integrates the stiff Kelvin-Voigt damping of the plates implicitly (the error scales with
-    # step x damping). The strokes' peaks move by up to 2 % between 2 and 0.5 ms.
+    # step x damping). The strokes' peaks move by up to 1.6 % between 2 and 0.5 ms (bench_hydro.py).
     spec = vacuum(reference(SPATIAL))
     spec = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=0.0005))
     sim = ArmSim(spec)
@@ -283,18 +284,84 @@ def test_a_stroke_cell_is_within_004s_limits_and_reproducible(calibration):
     spec = reference(SPATIAL)
     task = load_task().replace(strokes=dataclasses.replace(load_task().strokes, amplitudes=(0.1,),
                                                            frequencies=(0.5,), trials=2, cycles=2))
-    (cell,) = run_strokes(task, spec, calibration)
+    commands = {}
+    (cell,) = run_strokes(task, spec, calibration, commands=commands)
+    assert cell.command is commands[(0.1, 0.5)] and cell.command.mode == "matched"
     forces = [t.force for t in cell.trials]
     assert all(f < 1.0 for f in forces) and all(t.torque < 0.08 for t in cell.trials)
     assert forces[0] != forces[1]  # two seeded variations of the arm
     assert abs(forces[0] - forces[1]) < 0.1 * forces[0]
     for trial in cell.trials:
-        assert 0.7 * cell.amplitude < trial.amplitude < 1.4 * cell.amplitude
+        assert abs(trial.amplitude - cell.amplitude) < 0.06 * cell.amplitude  # the variations scatter around A
         assert trial.force > 0.01  # the moving arm loads its mount
         assert trial.raw_force > trial.force * 0.5
-    again = run_strokes(task.replace(strokes=dataclasses.replace(task.strokes, trials=1)), spec, calibration)
+    again = run_strokes(task.replace(strokes=dataclasses.replace(task.strokes, trials=1)), spec, calibration,
+                        commands=commands)
     assert again[0].trials[0] == cell.trials[0]  # same seed, same bits (wall time aside)
     assert cell.paper == (None, None) and paper_figures(0.2, 0.5) == (0.913, 0.084)
+
+
+# --- matching the command to the amplitude -----------------------------------------------------
+
+
+def test_match_scale_finds_the_root_of_a_stiffening_response_in_few_steps():
+    # An affine, saturating stroke against scale (what drag and the transient give the arm): the
+    # root is known in closed form, 0.05 = 0.08 s + 0.014 - 0.01 s^2 at s = 0.4655...
+    target, tol = 0.05, 0.02
+
+    def stroke(s):
+        return 0.08 * s + 0.014 - 0.01 * s**2
+
+    root = (0.08 - math.sqrt(0.08**2 - 4 * 0.01 * (0.05 - 0.014))) / (2 * 0.01)
+    m = match_scale(stroke, target, top=3.0, tolerance=tol, iterations=8)
+    assert m.converged and m.reachable and len(m.tried) <= 4
+    assert m.tried[0][0] == 1.0  # starts from the static command
+    assert abs(m.achieved - target) <= tol * target and m.achieved == stroke(m.scale)
+    assert m.scale == pytest.approx(root, rel=0.05)
+    assert match_scale(stroke, target, top=3.0, tolerance=tol, iterations=8) == m  # deterministic
+    # Capped by the rating: short at the cap, the cap is kept and flagged; at most `iterations` runs.
+    capped = match_scale(stroke, 0.2, top=1.5, tolerance=tol, iterations=8)
+    assert not capped.reachable and capped.scale == 1.5 and capped.achieved == pytest.approx(stroke(1.5))
+    assert len(capped.tried) <= 3
+    below_one = match_scale(stroke, 0.2, top=0.8, tolerance=tol, iterations=8)  # the static command is out of reach
+    assert below_one.tried == ((0.8, stroke(0.8)),) and not below_one.reachable
+    assert len(match_scale(lambda s: 0.05 * s**0.01, target / 2, 100.0, 1e-6, 3).tried) == 3
+
+
+def test_a_matched_cell_reaches_the_amplitude_on_the_nominal_arm(calibration):
+    # 50 mm at 0.3 Hz is the cell the static command misses most (driven at 0.74 of the first
+    # mode, it overshoots); matched, the nominal arm's stroke is A within 2 %, and the seeded
+    # variations scatter around it.
+    spec = reference(SPATIAL)
+    strokes = load_task().strokes
+    assert strokes.amplitude_mode == "matched" and strokes.match_tolerance == 0.02
+    command = stroke_command(spec, calibration, strokes, 0.05, 0.3)
+    assert command.converged and command.reachable and command.flag == ""
+    static_scale, static_stroke = command.tried[0]
+    assert static_scale == 1.0 and static_stroke > 1.3 * 0.05  # what matching is for
+    assert abs(command.nominal_amplitude - 0.05) <= 0.02 * 0.05
+    assert 0.3 < command.scale < 0.8 and len(command.tried) <= 5
+    rerun = run_trial(spec, calibration, strokes, 0.05, 0.3, scale=command.scale)
+    assert rerun.amplitude == command.nominal_amplitude  # the command is the whole of it, bit for bit
+    assert rerun == command.nominal_trial
+    # The command's peak pressure is the static pressure of scale x A/2, reached through the lag.
+    assert rerun.peak_pressure <= calibration.pressure_for(command.scale * 0.025) * (1 + 1e-9)
+    task = load_task().replace(strokes=dataclasses.replace(strokes, amplitudes=(0.05,), frequencies=(0.3,), trials=2))
+    (cell,) = run_strokes(task, spec, calibration, commands={(0.05, 0.3): command})
+    assert cell.stat("amplitude")[0] == pytest.approx(0.05, rel=0.04)
+    assert all(t.amplitude != command.nominal_amplitude for t in cell.trials)  # varied arms
+
+
+def test_amplitude_beyond_reach_is_driven_at_the_rating_and_flagged(calibration):
+    spec = reference(SPATIAL)
+    strokes = dataclasses.replace(load_task().strokes, cycles=1)
+    far = 2.4 * calibration.reach  # end to end, beyond the static reach at the rating
+    command = stroke_command(spec, calibration, strokes, far, 0.5)
+    assert not command.reachable and "beyond reach" in command.flag
+    assert command.scale == pytest.approx(calibration.reach / (far / 2))  # the command's peak is the rating
+    assert command.nominal_amplitude < far
+    static = stroke_command(spec, calibration, dataclasses.replace(strokes, amplitude_mode="static"), 0.1, 0.5)
+    assert static.scale == 1.0 and static.tried == () and static.nominal_amplitude is None and static.flag == ""
 
 
 def test_trial_seeds_come_from_the_cell_not_its_place_in_the_grid():
@@ -375,6 +442,7 @@ def test_task_file_loads_with_units():
     assert task.towing.amplitude == pytest.approx(0.12)
     assert task.rigid.mass == pytest.approx(1.17)
     assert task.variation.mass == 0.0
+    assert task.strokes.amplitude_mode == "matched" and isinstance(task.strokes.match_iterations, int)
 
 
 def test_the_tasks_added_mass_switches_the_cores_for_the_arm():
@@ -397,6 +465,9 @@ def test_the_tasks_added_mass_switches_the_cores_for_the_arm():
     ({"towng": {}}, "towng: unknown field .did you mean 'towing'"),
     ({"seed": "one"}, "seed: expected a whole number"),
     ({"added_mass": "strip"}, "added_mass: expected true or false"),
+    ({"strokes": {"amplitude_mode": "closed"}}, "strokes.amplitude_mode: must be one of matched, static"),
+    ({"strokes": {"match_tolerance": 1.5}}, "strokes.match_tolerance: must be between 0 and 1"),
+    ({"strokes": {"match_iterations": 0}}, "strokes.match_iterations: must be a whole number >= 1"),
 ])
 def test_bad_task_fields_name_themselves(data, message):
     with pytest.raises(SpecError, match=message):
@@ -421,8 +492,13 @@ def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
                            "torque_nm_std", "paper_force_n", "paper_torque_nm"}
     assert stroke["paper_force_n"] == 0.913 and stroke["paper_torque_nm"] == 0.084
     assert 0 < stroke["force_n_mean"] < 1 and stroke["force_n_std"] == 0.0
+    (detail,) = data["stroke_details"]
+    assert detail["amplitude_mode"] == "matched" and detail["matched"] and detail["reachable"]
+    assert abs(detail["nominal_achieved_amplitude_m"] - 0.2) <= 0.02 * 0.2
+    assert detail["match_trials"][-1]["scale"] == detail["command_scale"]
     (tow,) = data["towing"]
     assert tow["speed_m_s"] == 0.1 and tow["drag_n_mean"] > 0
+    assert data["towing_command"]["amplitude_m"] == 0.12 and data["towing_command"]["matched"]
     assert len(data["rigid"]) == 1 and data["rigid"][0]["force_n"] > stroke["force_n_mean"]
     if importlib.util.find_spec("matplotlib") is not None:
         assert (out / "strokes.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -432,7 +508,8 @@ def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
     assert [p.name for p in logs] == ["stroke-f500mHz-A200mm-t0.mcap", "towing-100mmps-t0.mcap"]
     reader = LogReader(logs[0])
     run = reader.metadata()["mjsoft.run"]
-    assert json.loads(run["config"])["amplitude_m"] == 0.2
+    config = json.loads(run["config"])
+    assert config["amplitude_m"] == 0.2 and config["command_scale"] == detail["command_scale"]
     wrenches = list(reader.messages(["/base/wrench"]))
     assert len(wrenches) > 10
 
@@ -440,11 +517,15 @@ def test_cli_hydro_writes_the_table_json_plot_and_logs(tmp_path, capsys):
 def test_cli_hydro_needs_matplotlib_only_for_the_plot(tmp_path, capsys):
     code = main(["experiment", "hydro", "--amplitudes", "50mm", "--frequencies", "0.5", "--trials", "1",
                  "--cycles", "1", "--no-towing", "--no-rigid", "--no-log", "--no-added-mass",
-                 "--json", str(tmp_path / "h.json")])
+                 "--amplitude-mode", "static", "--json", str(tmp_path / "h.json")])
     assert code == 0
-    assert "added mass off" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "added mass off" in out and "static amplitude" in out
     assert not (tmp_path / "strokes.png").exists()
-    assert json.loads((tmp_path / "h.json").read_text())["towing"] == []
+    data = json.loads((tmp_path / "h.json").read_text())
+    assert data["towing"] == [] and data["towing_command"] is None
+    (detail,) = data["stroke_details"]
+    assert detail["amplitude_mode"] == "static" and detail["command_scale"] == 1.0 and detail["match_trials"] == []
 
 
 @pytest.mark.parametrize("args, message", [

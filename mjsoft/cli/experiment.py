@@ -22,13 +22,19 @@ HYDRO_EPILOG = """\
 what it does:
   1. calibrates the stroke: the static tip offset against chamber pressure, measured on the
      nominal arm (every segment bent in the vertical plane of the stroke direction);
-  2. strokes: for every amplitude A and frequency f, `trials` seeded variations of the arm move
-     the tip between -A/2 and +A/2 (one cycle there and back takes 1/f); each trial's force
-     and torque are the peak magnitudes of the base wrench, zeroed at rest in still water;
-  3. towing: the same with the arm undulating in a current (a held arm in a current is the arm
-     towed through still water);
-  4. the rigid comparison: a rigid arm of the same envelope and a rigid manipulator's mass on
-     the same tip stroke, read the same way.
+  2. makes each cell's command: the static pressures for the target offsets times a scale.
+     --amplitude-mode matched (default): the scale at which the nominal arm's achieved stroke
+     is A within strokes.match_tolerance (2 %), found by a few nominal trials (secant), capped
+     where the command's peak reaches the pressure rating (an A out of reach there is flagged);
+     the arm's first bending mode (0.41 Hz in water) lies in the stroke band, so the static
+     command misses A by up to +82 %. --amplitude-mode static: scale 1, open loop;
+  3. strokes: for every amplitude A and frequency f, `trials` seeded variations of the arm move
+     the tip between about -A/2 and +A/2 (one cycle there and back takes 1/f); each trial's
+     force and torque are the peak magnitudes of the base wrench, zeroed at rest in still water;
+  4. towing: the same with the arm undulating in a current (a held arm in a current is the arm
+     towed through still water), every speed with the command matched in still water;
+  5. the rigid comparison: a rigid arm of the same envelope and a rigid manipulator's mass on
+     the same tip stroke (the programmed A, which the matched soft arm reaches), read the same way.
 
 water, for both arms: MuJoCo's ellipsoid fluid forces, buoyancy and the strip-theory added mass
 that MuJoCo's fluid model leaves out (the arm spec's medium.added_mass, on by default;
@@ -44,6 +50,7 @@ examples:
   mjsoft experiment hydro
   mjsoft experiment hydro --amplitudes 100mm --frequencies 0.5 --trials 2 --no-towing --no-rigid
   mjsoft experiment hydro --profile step --no-added-mass --json hydro-step-no-added-mass.json
+  mjsoft experiment hydro --amplitude-mode static --no-log     # open loop, the amplitude as it comes
 """
 
 
@@ -67,6 +74,9 @@ def register(sub) -> None:
     h.add_argument("--trials", type=int, help="trials per stroke cell and per towing speed")
     h.add_argument("--cycles", type=int, help="stroke cycles per trial")
     h.add_argument("--profile", choices=("cosine", "step"), help="stroke profile")
+    h.add_argument("--amplitude-mode", choices=("matched", "static"),
+                   help="matched: scale each cell's command until the nominal arm's stroke is A (default); "
+                        "static: the static calibration as is, open loop (strokes.amplitude_mode)")
     h.add_argument("--speeds", metavar="LIST", help="towing speeds, e.g. 0,0.3 (m/s)")
     h.add_argument("--added-mass", action=argparse.BooleanOptionalAction, default=None,
                    help="carry the strip-theory added mass that MuJoCo's fluid model leaves out, on both arms "
@@ -117,6 +127,8 @@ def _task_with_options(args):
         strokes["cycles"] = args.cycles
     if args.profile is not None:
         strokes["profile"] = args.profile
+    if args.amplitude_mode is not None:
+        strokes["amplitude_mode"] = args.amplitude_mode
     changes = {}
     if strokes:
         changes["strokes"] = dataclasses.replace(task.strokes, **strokes)
@@ -164,17 +176,22 @@ def run_hydro(args) -> int:
     cal = result.calibration
     say(f"{spec.name} in {spec.medium.kind}: point-to-point strokes along {math.degrees(st.direction):g} deg, "
         f"{st.shape} shape, {st.profile} profile, {st.cycles} cycles per trial, "
-        f"added mass {'on' if result.spec.medium.added_mass else 'off'}")
+        f"added mass {'on' if result.spec.medium.added_mass else 'off'}, {st.amplitude_mode} amplitude")
     say(f"stroke calibration (static, nominal arm): reach {cal.reach * 1e3:.1f} mm either side at "
         f"{cal.pressures[-1] / 1e3:g} kPa; offsets at {', '.join(f'{p / 1e3:.0f}' for p in cal.pressures)} kPa: "
         f"{', '.join(f'{v * 1e3:.1f}' for v in cal.plus)} mm")
+    if st.amplitude_mode == "matched":
+        command = (f"each cell's command: the static pressures for the target offsets x scale, the scale matched "
+                   f"so that the nominal arm's stroke is A within {st.match_tolerance:.0%} (nominal mm)")
+    else:
+        command = "each cell's command: the static pressures for the target offsets (scale 1, open loop)"
     say(f"\npeak base force and torque per cell (transducer zeroed at rest in still water; mean +- std of "
-        f"{st.trials} trials); sim/004 = simulated mean / 004's figure; raw = not zeroed")
+        f"{st.trials} trials); {command}; achieved = the trials' peak-to-peak tip strokes; "
+        f"sim/004 = simulated mean / 004's figure; raw = not zeroed")
     say(stroke_table(result.strokes))
-    unreachable = [c for c in result.strokes if not c.reachable]
-    if unreachable:
-        say(f"beyond reach at the rating ({cal.reach * 2e3:.0f} mm end to end): "
-            + ", ".join(f"{c.amplitude * 1e3:g} mm" for c in unreachable) + " (driven at the rating, flagged)")
+    flagged = [c for c in result.strokes if c.command.flag]
+    if flagged:
+        say("flagged: " + "; ".join(f"{c.frequency:g} Hz, {c.amplitude * 1e3:g} mm: {c.command.flag}" for c in flagged))
     if result.towing:
         tw = task.towing
         say(f"\ntowing: A = {tw.amplitude * 1e3:g} mm at {tw.frequency:g} Hz, current {tw.current} the stroke "
@@ -182,7 +199,7 @@ def run_hydro(args) -> int:
             f"so there is no wake picture: only the loads.")
         say(towing_table(result.towing))
     if result.rigid:
-        say("\nrigid comparison (004 4.2: low inertia): the rigid arm follows the programmed cosine stroke")
+        say("\nrigid comparison (004 4.2: low inertia): the rigid arm follows the programmed cosine stroke of A")
         say(rigid_table(result.strokes, result.rigid, task.rigid.mass, total_mass(spec)))
 
     data = result_json(result)
