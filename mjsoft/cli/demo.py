@@ -92,7 +92,8 @@ def run(args) -> int:
     wall = time.perf_counter() - wall
     say(f"peak |curvature| of segment {args.segment}: {peak_kappa:.3f} 1/m; "
         f"peak |base force| {peak_force:.4f} N; {steps} steps in {wall:.2f} s "
-        f"(real-time factor {ramp.duration / wall:.0f} with logging)")
+        f"(real-time factor {ramp.duration / wall:.0f}, {'with' if log is not None else 'without'} logging, "
+        f"table readings included)")
     if log is not None:
         path = log.close(summary={"peak_curvature": peak_kappa, "peak_force": peak_force, "steps": steps})
         say(f"log: {path}")
