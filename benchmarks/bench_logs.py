@@ -87,16 +87,21 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
     size = (folder / "overhead.mcap").stat().st_size
     print(f"\nLogging overhead, {steps} steps ({steps * SPEC.simulation.timestep:g} s simulated) per run, "
           f"{repeats} rounds; median over rounds of (logged / unlogged in the same round) - 1:")
-    print(f"  {'configuration':58s} {'us/step':>8s} {'wall':>8s} {'CPU':>8s}")
+    # Two more views of the same runs: the interquartile range of the paired ratios (how much
+    # the machine's load moves them), and the ratio of the fastest runs (best of rounds, as
+    # timeit reports: interference only ever adds time).
+    print(f"  {'configuration':58s} {'us/step':>8s} {'wall':>8s} {'CPU':>8s} {'wall IQR':>14s} {'best':>7s}")
     full = None
     for name in configs:
         per_step = np.median(walls[name]) / steps * 1e6
         if name == "no logging":
             print(f"  {name:58s} {per_step:8.1f}")
             continue
-        wall = np.median(np.array(walls[name]) / base_wall - 1) * 100
+        ratios = (np.array(walls[name]) / base_wall - 1) * 100
+        wall, (low, high) = np.median(ratios), np.percentile(ratios, [25, 75])
         cpu = np.median(np.array(cpus[name]) / base_cpu - 1) * 100
-        print(f"  {name:58s} {per_step:8.1f} {wall:7.1f}% {cpu:7.1f}%")
+        best = (min(walls[name]) / base_wall.min() - 1) * 100
+        print(f"  {name:58s} {per_step:8.1f} {wall:7.1f}% {cpu:7.1f}% {low:6.1f}..{high:5.1f}% {best:6.1f}%")
         if "default" in name:
             full = wall
     print(f"  target: full rate <= 15 %: {'MET' if full <= 15 else 'NOT MET'} ({full:.1f} %); "
