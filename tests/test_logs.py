@@ -127,8 +127,13 @@ def test_scene_and_transforms_draw_the_model(demo_log):
     reader = LogReader(path)
     spec = load_arm("80-65-50")
     model = ArmSim(spec).model
-    scenes = [m for _, _, m in reader.messages(["/scene/arm"])]
+    scenes = [(t, m) for _, t, m in reader.messages(["/scene/arm"])]
     assert len(scenes) == 1
+    # Written through a template of the model's scene: exactly the message arm_scene builds.
+    from mjsoft.logs.scene import arm_scene
+    built = arm_scene(model, int(round(scenes[0][0] * 1e9)))
+    assert scenes[0][1].SerializeToString() == built.SerializeToString()
+    scenes = [m for _, m in scenes]
     entities = {e.frame_id: e for e in scenes[0].entities}
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in range(1, model.nbody)]
     assert set(entities) == {"world"} | set(names)
@@ -235,13 +240,13 @@ def test_weld_force_shortcut_equals_the_constraint_rows():
     assert not math.isclose(float(np.abs(expected).max()), 0.0)
 
 
-def test_batch_appender_writes_what_add_message_writes():
+def test_records_appender_writes_what_add_message_writes():
     """The writer's fast path must give byte-identical files (it reaches into mcap's writer)."""
     import io
 
     from mcap.writer import Writer
 
-    from mjsoft.logs.writer import batch_appender
+    from mjsoft.logs.writer import message_records, records_appender
 
     rng = np.random.default_rng(2)
     messages = [(int(rng.integers(1, 4)), int(t), rng.bytes(int(rng.integers(0, 3000))))
@@ -254,18 +259,62 @@ def test_batch_appender_writes_what_add_message_writes():
         w.start(profile="test")
         for name in ("/a", "/b", "/c"):
             w.register_channel(name, "protobuf", 0)
-        append = batch_appender(w)
+        append = records_appender(w)
         assert append is not None
         for start in range(0, len(messages), 97):
             batch = messages[start:start + 97]
             if fast:
-                append([m[0] for m in batch], [m[1] for m in batch], [m[2] for m in batch])
+                channels, stamps = [m[0] for m in batch], [m[1] for m in batch]
+                append(channels, stamps, *message_records(channels, stamps, [m[2] for m in batch]))
             else:
                 for channel, stamp, data in batch:
                     w.add_message(channel, stamp, data, stamp)
         w.finish()
         files.append(out.getvalue())
     assert files[0] == files[1]
+
+
+def test_frame_records_are_the_templates_messages():
+    """A whole frame's records at once are the records of each template's messages, one by one."""
+    from mjsoft.logs.frames import FrameRecords
+    from mjsoft.logs.recorder import _pose_template, _vector_template
+    from mjsoft.logs.writer import message_records
+
+    templates = [_vector_template(msg.Pressures, "pressure", 3), _pose_template(),
+                 _vector_template(msg.TendonLengths, "length", 1)]
+    records = FrameRecords([3, 1, 2], templates)
+    rng = np.random.default_rng(5)
+    # Timestamps of every varint length, 0 s included, out of order, and zero values.
+    stamps = np.array([0, 5, 1_000_000_000, 8_000_000, 127 * 10**9 + 999_999_999, 129 * 10**9, 3 * 10**17, 200_000_000])
+    values = rng.normal(size=(len(stamps), records.n_values))
+    values[2] = 0.0
+    channels, times, blob, sizes = records.encode(values, stamps)
+    expected, columns, start = [], [], 0
+    for template in templates:
+        columns.append(template.encode_many(values[:, start:start + template.n_values], stamps))
+        start += template.n_values
+    datas = [columns[k][f] for f in range(len(stamps)) for k in range(len(templates))]
+    want_blob, want_sizes = message_records([3, 1, 2] * len(stamps), np.repeat(stamps, 3), datas)
+    assert channels == [3, 1, 2] * len(stamps)
+    np.testing.assert_array_equal(times, np.repeat(stamps, 3))
+    np.testing.assert_array_equal(sizes, want_sizes)
+    assert blob == want_blob
+    with pytest.raises(ValueError, match="values: expected shape"):
+        records.encode(values[:, 1:], stamps)
+
+
+def test_writer_without_mcaps_private_parts_writes_the_same_messages(tmp_path, monkeypatch):
+    """The public add_message path (another mcap version) gives the same messages in the same order."""
+    import mjsoft.logs.writer as writer_module
+
+    fast = LogReader(record_run(tmp_path / "fast.mcap", steps=400))
+    monkeypatch.setattr(writer_module, "records_appender", lambda writer: None)
+    slow = LogReader(record_run(tmp_path / "slow.mcap", steps=400))
+    a, b = list(fast.messages()), list(slow.messages())
+    assert len(a) == len(b) > 400 // 256 + 8 * 10
+    for (topic_a, time_a, msg_a), (topic_b, time_b, msg_b) in zip(a, b):
+        assert (topic_a, time_a) == (topic_b, time_b)
+        assert msg_a.SerializeToString() == msg_b.SerializeToString()
 
 
 @pytest.mark.parametrize("compression", ["lz4", "zstd"])

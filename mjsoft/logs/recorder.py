@@ -43,7 +43,8 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
 from mjsoft.logs import messages as msg
 from mjsoft.logs import wire
-from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene
+from mjsoft.logs.frames import FrameRecords
+from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
 from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_generalized_force
@@ -123,6 +124,24 @@ def _pose_template() -> wire.Template:
     return wire.Template(build, 7)
 
 
+_scene_templates: dict[str, wire.Template] = {}
+
+
+def _scene_template(model: mujoco.MjModel, digest: str) -> wire.Template:
+    """arm_scene's template for a model, by its digest: a dataset's logs of one arm share it."""
+    template = _scene_templates.get(digest)
+    if template is None:
+        if len(_scene_templates) >= 16:
+            _scene_templates.clear()
+        template = _scene_templates[digest] = arm_scene_template(model)
+    return template
+
+
+@functools.lru_cache(maxsize=64)
+def _frame_records(channels: tuple[int, ...], templates: tuple[wire.Template, ...]) -> FrameRecords:
+    return FrameRecords(list(channels), list(templates))
+
+
 class Recorder:
     """Writes the streams of one ArmSim to a LogWriter; call record() after each step.
 
@@ -144,7 +163,7 @@ class Recorder:
             raise ValueError(f"display_rate: must be > 0 Hz, got {display_rate}")
         if control_spec & ~int(S.mjSTATE_USER) or not control_spec:
             raise ValueError("control_spec: must be a non-empty combination of mjSTATE_USER bits")
-        if writer.spec_hash != spec_hash(sim.spec):
+        if writer.spec is not sim.spec and writer.spec_hash != spec_hash(sim.spec):
             raise ValueError(f"the log's spec ({writer.spec_hash}) is not the simulated arm's "
                              f"({spec_hash(sim.spec)}): give LogWriter the sim's spec")
         self.sim, self.writer, self.every = sim, writer, every
@@ -207,13 +226,17 @@ class Recorder:
         }
         for topic, cls in TOPICS.items():
             writer.channel(topic, cls)
+        self._digest = model_digest(m)
+        templates = {**self._templates, "/tf": self._transforms.template, "/scene/actuators": self._lines.template}
+        self._frame_records = _frame_records(tuple(writer.channel(topic, TOPICS[topic]) for topic in DISPLAY_TOPICS),
+                                             tuple(templates[topic] for topic in DISPLAY_TOPICS))
         writer.add_metadata("mjsoft.recorder", {
             "state_spec": STATE_SPEC, "control_spec": self.control_spec, "keyframe_spec": KEYFRAME_SPEC,
             "state_size": self._n_state, "control_size": self._n_control,
             "nq": m.nq, "nv": m.nv, "na": m.na, "nu": m.nu, "timestep": self._dt,
             "integrator": mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower(),
             "display_rate": self.display_rate, "every": "" if every is None else every,
-            "model_sha256": model_digest(m),
+            "model_sha256": self._digest,
             "actuators": json.dumps([actuator_name(i, k) for i, seg in enumerate(sim.spec.segments)
                                      for k in range(seg.n_actuators)]),
             "bodies": json.dumps(self._transforms.names),
@@ -379,7 +402,8 @@ class Recorder:
         w, spec = self.writer, self.sim.spec
         stamps = np.round(time * 1e9).astype(np.int64)
         if not self._scene_written:
-            w.write(SCENE_TOPIC, arm_scene(self.sim.model, int(stamps[0])), time[0])
+            scene = _scene_template(self.sim.model, self._digest).encode([], int(stamps[0]))
+            w.write_serialized(SCENE_TOPIC, scene, time[0])
             self._scene_written = True
         a, b = self._split
         with np.errstate(all="ignore"):  # a diverged run still logs (NaN) up to where it failed
@@ -390,17 +414,14 @@ class Recorder:
             mujoco.mju_mat2Quat(tip_quat[i], mat)
         t = time[:, None]
         values = {
-            "/actuators/command": np.hstack([t, ctrl]),
-            "/actuators/pressure": np.hstack([t, act]),
-            "/actuators/length": np.hstack([t, length]),
-            "/segments": np.hstack([t, shapes.curvature, shapes.arc_length, shapes.bending_plane]),
-            "/base/wrench": np.hstack([t, force, torque]),
-            "/tip/pose": np.hstack([sites[:, -1], tip_quat]),
+            "/actuators/command": (t, ctrl),
+            "/actuators/pressure": (t, act),
+            "/actuators/length": (t, length),
+            "/segments": (t, shapes.curvature, shapes.arc_length, shapes.bending_plane),
+            "/base/wrench": (t, force, torque),
+            "/tip/pose": (sites[:, -1], tip_quat),
+            "/tf": (self._transforms.values(body_pos, body_quat),),
+            "/scene/actuators": (self._lines.values(sites[:, a:b], act),),
         }
-        encoded = {topic: self._templates[topic].encode_many(v, stamps) for topic, v in values.items()}
-        encoded["/tf"] = self._transforms.encode_many(body_pos, body_quat, stamps)
-        encoded["/scene/actuators"] = self._lines.encode_many(sites[:, a:b], act, stamps)
-        frames = len(time)
-        columns = [encoded[topic] for topic in DISPLAY_TOPICS]
-        w.write_many(DISPLAY_TOPICS * frames, [c[k] for k in range(frames) for c in columns],
-                     np.repeat(time, len(DISPLAY_TOPICS)).tolist())
+        w.write_records(*self._frame_records.encode(np.hstack([v for topic in DISPLAY_TOPICS for v in values[topic]]),
+                                                    stamps))

@@ -4,6 +4,7 @@
   plates, tube pieces and spacers as cubes and cylinders, each entity frame-locked to its
   body's frame (and the mount in the world frame). Geometry comes from the compiled model, so
   the viewer shows what MuJoCo simulates.
+  `arm_scene_template` encodes it fast for another log of the same model.
 - `TransformsTemplate`: the foxglove.FrameTransforms that move those frames: world -> body
   for every body, from MuJoCo's xpos/xquat.
 - `ActuatorLinesTemplate`: a foxglove.SceneUpdate with each actuator drawn as a line through
@@ -89,6 +90,11 @@ def arm_scene(model: mujoco.MjModel, stamp_ns: int) -> SceneUpdate:
     return update
 
 
+def arm_scene_template(model: mujoco.MjModel) -> Template:
+    """arm_scene as a Template with no values: only its timestamps change from one log to the next."""
+    return Template(lambda values, seconds, nanos: arm_scene(model, seconds * 1_000_000_000 + nanos), 0)
+
+
 class TransformsTemplate:
     """foxglove.FrameTransforms world -> every body, encoded fast (see mjsoft.logs.wire)."""
 
@@ -96,10 +102,13 @@ class TransformsTemplate:
         self.names = body_names(model)
         self.template = _transforms_template(tuple(self.names))
 
+    def values(self, xpos: np.ndarray, xquat: np.ndarray) -> np.ndarray:
+        """The template's values from xpos (frames, bodies, 3) and xquat (frames, bodies, 4; w x y z)
+        of bodies 1.., MuJoCo order."""
+        return np.concatenate([xpos, xquat], axis=-1).reshape(len(xpos), -1)
+
     def encode_many(self, xpos: np.ndarray, xquat: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        """xpos (frames, bodies, 3) and xquat (frames, bodies, 4; w x y z) of bodies 1.., MuJoCo order."""
-        values = np.concatenate([xpos, xquat], axis=-1).reshape(len(stamps_ns), -1)
-        return self.template.encode_many(values, stamps_ns)
+        return self.template.encode_many(self.values(xpos, xquat), stamps_ns)
 
 
 @functools.lru_cache(maxsize=64)
@@ -147,11 +156,15 @@ class ActuatorLinesTemplate:
         frac = np.clip(pressure / self.rating, 0.0, 1.0)[..., None]
         return np.asarray(VENTED_RGB) + frac * (self.full_rgb - np.asarray(VENTED_RGB))
 
-    def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        """site_xpos (frames, len(site_ids), 3) of self.site_ids; pressure (frames, actuators) in Pa."""
-        frames = len(stamps_ns)
+    def values(self, site_xpos: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+        """The template's values from site_xpos (frames, len(site_ids), 3) of self.site_ids and
+        pressure (frames, actuators) in Pa."""
+        frames = len(site_xpos)
         values = np.concatenate([site_xpos.reshape(frames, -1), self.colours(pressure).reshape(frames, -1)], axis=1)
-        return self.template.encode_many(values[:, self._order], stamps_ns)
+        return values[:, self._order]
+
+    def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
+        return self.template.encode_many(self.values(site_xpos, pressure), stamps_ns)
 
 
 @functools.lru_cache(maxsize=64)

@@ -116,7 +116,7 @@ def _stamp_marker(length: int) -> int:
 _VARINT_LIMITS = np.array([1 << (7 * k) for k in range(10)], dtype=np.uint64)
 
 
-def _varint_lengths(values: np.ndarray) -> np.ndarray:
+def varint_lengths(values: np.ndarray) -> np.ndarray:
     """Bytes of each value's varint, 0 for 0 (proto3 leaves zero fields out)."""
     return np.searchsorted(_VARINT_LIMITS, np.asarray(values, dtype=np.uint64), side="right")
 
@@ -160,7 +160,7 @@ class Template:
         if sorted(index.tolist()) != list(range(self.n_values)):
             raise ValueError(f"{self.descriptor.full_name}: the builder must set each of its "
                              f"{self.n_values} values exactly once")
-        byte_index = (np.array([o for o, _ in slots])[:, None] + np.arange(8)).reshape(-1)
+        byte_index = (np.array([o for o, _ in slots], dtype=np.intp)[:, None] + np.arange(8)).reshape(-1)
         if any(length != seconds_len for _, length in seconds) or any(length != nanos_len for _, length in nanos):
             raise ValueError(f"{self.descriptor.full_name}: timestamps must all be the one given")
         sec_index = np.array([o + k for o, n in seconds for k in range(n)], dtype=np.intp)
@@ -181,7 +181,7 @@ class Template:
         seconds = stamps // 1_000_000_000
         nanos = stamps % 1_000_000_000
         if self.stamped:
-            codes = _varint_lengths(seconds) * 16 + _varint_lengths(nanos)
+            codes = varint_lengths(seconds) * 16 + varint_lengths(nanos)
         else:
             codes = np.full(frames, 17)
         out: list[bytes] = [b""] * frames

@@ -13,8 +13,8 @@ import functools
 import json
 import os
 import platform
-import struct
 import sys
+from collections import Counter
 from time import monotonic as _clock
 from pathlib import Path
 from typing import Any
@@ -50,17 +50,38 @@ def versions() -> dict[str, str]:
     }
 
 
-_MESSAGE_RECORD = struct.Struct("<BQHIQQ")  # opcode, length, channel id, sequence, log time, publish time
-_MESSAGE_OPCODE = 0x05
+# An MCAP Message record's header, packed: opcode, record length, channel id, sequence, log time,
+# publish time (31 bytes). Encoders that write whole records (mjsoft.logs.frames) fill it in too.
+MESSAGE_HEADER = np.dtype([("opcode", "u1"), ("length", "<u8"), ("channel", "<u2"), ("sequence", "<u4"),
+                           ("log_time", "<u8"), ("publish_time", "<u8")])
+MESSAGE_OPCODE = 0x05
 
 
-def batch_appender(writer: Writer):
-    """A function adding many messages to `writer` at once, exactly as Writer.add_message would.
+def message_records(channels: list[int], stamps: list[int], datas: list[bytes]) -> tuple[bytes, np.ndarray]:
+    """MCAP Message records for messages, back to back, and each record's size in bytes."""
+    n, size = len(datas), MESSAGE_HEADER.itemsize
+    lengths = np.fromiter(map(len, datas), dtype=np.int64, count=n)
+    headers = np.zeros(n, MESSAGE_HEADER)
+    headers["opcode"] = MESSAGE_OPCODE
+    headers["length"] = lengths + (size - 9)
+    headers["channel"] = channels
+    headers["log_time"] = headers["publish_time"] = stamps
+    raw = headers.tobytes()
+    parts = [b""] * (2 * n)
+    parts[0::2] = [raw[k:k + size] for k in range(0, size * n, size)]
+    parts[1::2] = datas
+    return b"".join(parts), lengths + size
+
+
+def records_appender(writer: Writer):
+    """A function adding many Message records to `writer` at once, exactly as add_message would.
 
     mcap's add_message costs ~4-5 us of Python per message (a record object, a dozen small
     writes and seeks); the display channels write eight messages per frame, so that cost was
-    the largest part of logging. This does the same bookkeeping (statistics, message index,
-    chunk size check) with one write per message, through the writer's own chunk builder.
+    the largest part of logging. This takes records already encoded back to back (from
+    message_records, or an encoder that writes them whole) and does the writer's bookkeeping
+    (statistics, message indexes, chunk boundaries) for the whole batch, with one write per
+    chunk into the writer's own chunk builder.
     Those are mcap's private parts: when they are not as expected (another mcap version) this
     returns None and add_message is used. tests/test_logs.py checks the files come out
     byte for byte identical either way.
@@ -68,7 +89,7 @@ def batch_appender(writer: Writer):
     try:
         stats = writer._Writer__statistics
         builder = writer._Writer__chunk_builder
-        finalize = writer._Writer__maybe_finalize_chunk
+        finalize = writer._Writer__finalize_chunk
         chunk_size = writer._Writer__chunk_size
         if builder is None or not isinstance(builder.message_indices, dict) or builder.num_messages is None:
             return None
@@ -76,37 +97,47 @@ def batch_appender(writer: Writer):
         from mcap.records import MessageIndex
     except (AttributeError, ImportError, TypeError):
         return None
-    pack = _MESSAGE_RECORD.pack
     counts = stats.channel_message_counts
 
-    def append(channels: list[int], stamps: list[int], datas: list[bytes]) -> None:
-        buffer = builder.record_writer._buffer
-        for channel, stamp, data in zip(channels, stamps, datas):
-            if stats.message_count == 0:
-                stats.message_start_time = stamp
-            elif stamp < stats.message_start_time:
-                stats.message_start_time = stamp
-            if stamp > stats.message_end_time:
-                stats.message_end_time = stamp
-            counts[channel] += 1
-            stats.message_count += 1
-            if builder.num_messages == 0:
-                builder.message_start_time = stamp
-            elif stamp < builder.message_start_time:
-                builder.message_start_time = stamp
-            if stamp > builder.message_end_time:
-                builder.message_end_time = stamp
-            index = builder.message_indices.get(channel)
-            if not index:
-                index = builder.message_indices[channel] = MessageIndex(channel_id=channel, records=[])
-            offset = buffer.tell()
-            index.records.append((stamp, offset))
-            builder.num_messages += 1
-            buffer.write(pack(_MESSAGE_OPCODE, 22 + len(data), channel, 0, stamp, stamp))
-            buffer.write(data)
-            if offset + 31 + len(data) > chunk_size:
+    def append(channels: list[int], stamps: np.ndarray, records: bytes, sizes: np.ndarray) -> None:
+        """records: Message records back to back, of channels[k] at stamps[k] (ns), sizes[k] bytes."""
+        n = len(channels)
+        if not n:
+            return
+        times = np.asarray(stamps, dtype=np.int64)
+        ids_all = np.asarray(channels)
+        first, last = int(times.min()), int(times.max())
+        stats.message_start_time = first if stats.message_count == 0 else min(stats.message_start_time, first)
+        stats.message_end_time = max(stats.message_end_time, last)
+        stats.message_count += n
+        for channel, count in Counter(channels).items():
+            counts[channel] += count
+        bounds = np.concatenate([[0], np.cumsum(sizes)])
+        view = memoryview(records)
+        start = 0
+        while start < n:
+            # add_message finishes a chunk after the message that takes it past chunk_size.
+            buffer = builder.record_writer._buffer
+            ends = buffer.tell() + bounds[start + 1:] - bounds[start]
+            over = np.flatnonzero(ends > chunk_size)
+            stop = start + (int(over[0]) + 1 if len(over) else n - start)
+            offsets = ends[:stop - start] - sizes[start:stop]
+            span, ids = times[start:stop], ids_all[start:stop]
+            low, high = int(span.min()), int(span.max())
+            builder.message_start_time = low if builder.num_messages == 0 else min(builder.message_start_time, low)
+            builder.message_end_time = max(builder.message_end_time, high)
+            builder.num_messages += stop - start
+            indices = builder.message_indices
+            for channel in dict.fromkeys(channels[start:stop]):
+                index = indices.get(channel)
+                if not index:
+                    index = indices[channel] = MessageIndex(channel_id=channel, records=[])
+                mine = np.flatnonzero(ids == channel)
+                index.records.extend(zip(span[mine].tolist(), offsets[mine].tolist()))
+            buffer.write(view[bounds[start]:bounds[stop]])
+            if len(over):
                 finalize()
-                buffer = builder.record_writer._buffer
+            start = stop
 
     return append
 
@@ -137,7 +168,7 @@ class LogWriter:
         self._file = open(self.partial_path, "wb")
         self._writer = Writer(self._file, chunk_size=chunk_size, compression=COMPRESSION[compression])
         self._writer.start(profile=PROFILE, library=f"mjsoft {mjsoft.__version__}")
-        self._append = batch_appender(self._writer)
+        self._append = records_appender(self._writer)
         self._channels: dict[str, int] = {}
         self._schema_ids: dict[str, int] = {}  # one schema record per message type
         self._before_close: list = []
@@ -146,7 +177,7 @@ class LogWriter:
         self.flush_interval = flush_interval
         self._last_flush = _clock()
         self._closed = False
-        self.spec_hash = spec_hash(spec)
+        self.spec, self.spec_hash = spec, spec_hash(spec)
         now = _dt.datetime.now(_dt.timezone.utc)
         self._writer.add_metadata("mjsoft.versions", versions())
         self._writer.add_metadata("mjsoft.run", {
@@ -188,21 +219,35 @@ class LogWriter:
         """Write already encoded messages: datas[k] on topics[k] at times[k] (s), in this order."""
         channels = self._channels
         ids = [channels[topic] for topic in topics]
-        stamps = [int(round(time * 1e9)) for time in times]
+        stamps = np.round(np.asarray(times, dtype=float) * 1e9).astype(np.int64)
         if self._append is not None:
-            self._append(ids, stamps, datas)
+            self._append(ids, stamps, *message_records(ids, stamps, datas))
         else:
             add = self._writer.add_message
-            for channel, stamp, data in zip(ids, stamps, datas):
+            for channel, stamp, data in zip(ids, stamps.tolist(), datas):
                 add(channel, stamp, data, stamp)
+        self._maybe_flush()
+
+    def write_records(self, channels: list[int], stamps: np.ndarray, records: bytes, sizes: np.ndarray) -> None:
+        """Write Message records encoded back to back (see MESSAGE_HEADER): records[k] is
+        sizes[k] bytes on channel id channels[k] (from channel()) at stamps[k] ns."""
+        if self._append is not None:
+            self._append(channels, stamps, records, sizes)
+        else:
+            view, add, start = memoryview(records), self._writer.add_message, 0
+            for channel, stamp, size in zip(channels, np.asarray(stamps).tolist(), np.asarray(sizes).tolist()):
+                add(channel, stamp, bytes(view[start + MESSAGE_HEADER.itemsize:start + size]), stamp)
+                start += size
+        self._maybe_flush()
+
+    def _maybe_flush(self) -> None:
         if _clock() - self._last_flush > self.flush_interval:
             self.flush()
 
     def _add(self, channel: int, data: bytes, time: float) -> None:
         stamp = int(round(time * 1e9))
         self._writer.add_message(channel_id=channel, log_time=stamp, data=data, publish_time=stamp)
-        if _clock() - self._last_flush > self.flush_interval:
-            self.flush()
+        self._maybe_flush()
 
     def flush(self) -> None:
         """Write the chunk in progress to the file now (it stays unfinished, .partial, until close)."""
