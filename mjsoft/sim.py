@@ -233,21 +233,24 @@ def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body
     return Wrench(force=force, torque=torque)
 
 
-def weld_generalized_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
-    """The weld's generalized force on the base's six free-joint dofs, less the mount's inertial force."""
+def weld_constraint_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
+    """The weld's constraint force J^T f on the base's six free-joint dofs."""
     m, d = model, data
     if m.neq == 1 and d.nefc == d.ne:
         # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
         # (MuJoCo's J^T f, the sum below), read without assembling it again.
-        weld_force = d.qfrc_constraint[dofs]
-    else:
-        rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
-        jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
-        weld_force = jac.T @ d.efc_force[rows]
+        return d.qfrc_constraint[dofs]
+    rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
+    jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]
+    return jac.T @ d.efc_force[rows]
+
+
+def weld_generalized_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
+    """The weld's generalized force on the base's six free-joint dofs, less the mount's inertial force."""
     # The mount (the base joint's armature) is pushed by the weld and accelerates with the base;
     # what it passes on to the arm is the weld force less its own inertial force.
-    armature = m.dof_armature[dofs] * d.qacc[dofs]
-    return weld_force - armature
+    armature = model.dof_armature[dofs] * data.qacc[dofs]
+    return weld_constraint_force(model, data, weld, dofs) - armature
 
 
 def shapes_from_sites(spec: ArmSpec, marker_xpos: np.ndarray, first_xmat: np.ndarray) -> SegmentShapes:

@@ -274,6 +274,29 @@ def test_records_appender_writes_what_add_message_writes():
     assert files[0] == files[1]
 
 
+def test_mjdata_gather_copies_the_rows_it_names():
+    from mjsoft.logs.gather import MjDataGather
+
+    sim = ArmSim(load_arm("80-65-50"))
+    sim.data.ctrl[0] = 20_000.0
+    sim.step(20)
+    d = sim.data
+    fields = [("length", "ten_length", [4, 0, 2]), ("sites", "site_xpos", [3, 1]), ("quat", "xquat", [1, 5]),
+              ("force", "qfrc_constraint", [0, 1, 2]), ("mats", "site_xmat", [0])]
+    gather = MjDataGather(d, fields)
+    assert gather._view is not None  # mjData laid out as one buffer: the one-call path
+    out = np.full(gather.size, np.nan)
+    gather(out)
+    expected = np.concatenate([getattr(d, attr)[rows].reshape(-1) for _, attr, rows in fields])
+    np.testing.assert_array_equal(out, expected)
+    assert gather.shapes == {"length": (3,), "sites": (2, 3), "quat": (2, 4), "force": (3,), "mats": (1, 9)}
+    gather._view = None  # the copy-per-array path gives the same
+    gather._parts = [(getattr(d, attr), np.asarray(rows)) for _, attr, rows in fields]
+    again = np.full(gather.size, np.nan)
+    gather(again)
+    np.testing.assert_array_equal(again, expected)
+
+
 def test_frame_records_are_the_templates_messages():
     """A whole frame's records at once are the records of each template's messages, one by one."""
     from mjsoft.logs.frames import FrameRecords

@@ -47,7 +47,8 @@ from mjsoft.logs.frames import FrameRecords
 from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
-from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_generalized_force
+from mjsoft.logs.gather import MjDataGather
+from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_constraint_force
 from mjsoft.spec import spec_hash
 
 S = mujoco.mjtState
@@ -202,18 +203,26 @@ class Recorder:
         self._base = sim._base_body
         self._mount = np.array(sim.spec.base.position, dtype=float)
         nu, nseg = m.nu, sim.spec.n_segments
-        # What a display frame copies from mjData, side by side in one row of a preallocated buffer.
-        shapes = {"time": (), "ctrl": (nu,), "act": (nu,), "length": (nu,), "sites": (len(self._site_ids), 3),
-                  "mats": (len(self._mat_ids), 9), "weld": (6,), "base_mat": (9,), "base_pos": (3,),
-                  "body_pos": (m.nbody - 1, 3), "body_quat": (m.nbody - 1, 4)}
+        self._dofs = np.arange(m.nv)[sim._base_dofs]
+        # What a display frame copies from mjData, in one gather (MjDataGather) into one row of a
+        # preallocated buffer; time and controls come from the state row the frame describes.
+        self._gather = MjDataGather(sim.data, [
+            ("length", "ten_length", self._tendons), ("sites", "site_xpos", self._site_ids),
+            ("mats", "site_xmat", self._mat_ids), ("weld", "qfrc_constraint", self._dofs),
+            ("qacc", "qacc", self._dofs), ("base_mat", "xmat", np.array([self._base])),
+            ("body_pos", "xpos", np.arange(1, m.nbody)), ("body_quat", "xquat", np.arange(1, m.nbody))])
+        shapes = {"time": (), "ctrl": (nu,), "act": (nu,), **self._gather.shapes}
         self._fields, start = {}, 0
         for name, shape in shapes.items():
             size = int(np.prod(shape))
             self._fields[name] = (slice(start, start + size), shape)
             start += size
         self._frame_buffer = np.empty((FRAME_BATCH, start))
-        self._frame_views = [tuple(row[sl].reshape(shape) for sl, shape in self._fields.values())
-                             for row in self._frame_buffer]
+        gathered = slice(self._fields["length"][0].start, start)
+        weld = self._fields["weld"][0]
+        self._frame_views = [(row[0:1], row[self._fields["ctrl"][0]], row[self._fields["act"][0]], row[gathered],
+                              row[weld]) for row in self._frame_buffer]
+        self._armature = m.dof_armature[self._dofs].copy()
         self._n_frames = 0
         self._transforms = TransformsTemplate(m)
         self._templates = {
@@ -299,7 +308,7 @@ class Recorder:
         step back, the frame is stamped with that state (its time, command and pressures from its
         row) and costs no forward pass; otherwise the sim is refreshed to this instant.
         """
-        d, base = self._data, self._base
+        d = self._data
         if instant is None:
             self.sim.refresh()
             instant = (t, d.ctrl, d.act)
@@ -308,16 +317,15 @@ class Recorder:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
             self._next_frame = (math.floor(stamp / period + 1e-9) + 1) * period - 1e-9
-        time_, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos, body_quat = \
-            self._frame_views[self._n_frames]
-        time_[...] = stamp
+        time_, ctrl, act, gathered, weld = self._frame_views[self._n_frames]
+        time_[0] = stamp
         ctrl[:], act[:] = command, pressure
-        np.take(d.ten_length, self._tendons, out=length)
-        np.take(d.site_xpos, self._site_ids, axis=0, out=sites)
-        np.take(d.site_xmat, self._mat_ids, axis=0, out=mats)
-        weld[:] = weld_generalized_force(self._model, d, self.sim._weld, self.sim._base_dofs)
-        base_mat[:], base_pos[:] = d.xmat[base], d.xpos[base]
-        body_pos[:], body_quat[:] = d.xpos[1:], d.xquat[1:]
+        self._gather(gathered)
+        m = self._model
+        if not (m.neq == 1 and d.nefc == d.ne):
+            # Other constraints act too (contacts): the weld's own rows of J^T f, as in
+            # mjsoft.sim.weld_generalized_force; the gather took all of qfrc_constraint.
+            weld[:] = weld_constraint_force(m, d, self.sim._weld, self.sim._base_dofs)
         self._n_frames += 1
         if self._n_frames == FRAME_BATCH:
             self._flush_frames()
@@ -397,8 +405,7 @@ class Recorder:
             rows = self._frame_buffer[:n]
             self._write_frames(*(rows[:, sl].reshape((n,) + shape) for sl, shape in self._fields.values()))
 
-    def _write_frames(self, time, ctrl, act, length, sites, mats, weld, base_mat, base_pos, body_pos,
-                      body_quat) -> None:
+    def _write_frames(self, time, ctrl, act, length, sites, mats, weld, qacc, base_mat, body_pos, body_quat) -> None:
         w, spec = self.writer, self.sim.spec
         stamps = np.round(time * 1e9).astype(np.int64)
         if not self._scene_written:
@@ -408,7 +415,10 @@ class Recorder:
         a, b = self._split
         with np.errstate(all="ignore"):  # a diverged run still logs (NaN) up to where it failed
             shapes = shapes_from_sites(spec, sites[:, :a], mats[:, :-1])
-            force, torque = mount_wrench(weld, base_mat, base_pos, self._mount)
+            # The mount accelerates with the base: what it passes on is the weld force less its
+            # own inertial force (mjsoft.sim.weld_generalized_force).
+            generalized = weld - self._armature * qacc
+            force, torque = mount_wrench(generalized, base_mat[:, 0], body_pos[:, self._base - 1], self._mount)
         tip_quat = np.empty((len(time), 4))
         for i, mat in enumerate(mats[:, -1]):
             mujoco.mju_mat2Quat(tip_quat[i], mat)
