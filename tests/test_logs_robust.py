@@ -70,6 +70,10 @@ def test_killed_writer_leaves_a_readable_prefix(tmp_path):
     states = reader.states()
     # Blocks of 50 steps reach the file as they are written: all but the one in progress survive.
     assert 650 <= len(states.state) <= 701 and len(states.state) % 50 == 0
+    # Display frames are batched too, and written with the state blocks once flush_interval has
+    # passed: here (0 s) with every block, so they reach as far as the state stream does.
+    frames = reader.arrays("/segments")["time"]
+    assert len(frames) >= 25 and frames[-1] >= states.time[-1] - 0.25
     result = check(reader)
     assert result.largest == 0.0 and result.rows == len(states.state)
 

@@ -1,8 +1,8 @@
 """A display frame's messages, encoded as MCAP records for a whole batch of frames at once.
 
 A frame is one message on each of several channels at one instant, each of a fixed shape
-(mjsoft.logs.wire.Template). Encoded one message at a time, a batch of 64 frames of eight
-messages costs ~500 numpy calls and ~500 Python-level record writes; here the eight templates
+(mjsoft.logs.wire.Template). Encoded one message at a time, each message of a batch costs a few
+numpy calls and a Python-level record write (~500 of each for 64 frames of eight); here the templates
 are laid side by side, each behind its MCAP Message record header (mjsoft.logs.writer.
 MESSAGE_HEADER), into one template of a whole frame's records, so a batch is filled with a few
 numpy calls and handed to the writer as one buffer (LogWriter.write_records).

@@ -61,10 +61,12 @@ KEYFRAME_SPEC = int(S.mjSTATE_INTEGRATION)
 # channels recomputed at every step (replay --export --derived).
 DISPLAY_RATE = 5.0
 BLOCK_ROWS = 256  # steps per /mujoco/state message (2 s at 8 ms)
-# Display frames are computed and written in batches of this many: the fits and encoders are
-# vectorized over the batch, so their fixed cost per call is shared (a killed run loses at most
-# this many frames; its state stream loses at most one block).
-FRAME_BATCH = 64
+# Display frames are computed and written in batches of up to this many: the fits and encoders
+# are vectorized over the batch, so their fixed cost per call is shared (256 measured ~2 points
+# of overhead below 64 and level with 512). The batch is also written once the writer's
+# flush_interval of wall time has passed since the last, so a killed run loses at most a few
+# seconds of frames (and at most one block of its state stream).
+FRAME_BATCH = 256
 
 STATE_TOPIC, KEYFRAME_TOPIC = "/mujoco/state", "/mujoco/keyframe"
 SCENE_TOPIC = "/scene/arm"
@@ -224,6 +226,7 @@ class Recorder:
                               row[weld]) for row in self._frame_buffer]
         self._armature = m.dof_armature[self._dofs].copy()
         self._n_frames = 0
+        self._frames_written = time.perf_counter()
         self._transforms = TransformsTemplate(m)
         self._templates = {
             "/actuators/command": _vector_template(msg.Pressures, "pressure", nu),
@@ -257,30 +260,22 @@ class Recorder:
 
     def record(self, force: bool = False) -> None:
         """Log the current instant: its state always, the display channels when one is due."""
-        m, d = self._model, self._data
-        t = d.time
-        call = self._calls
-        self._calls += 1
-        last = self._last_time
-        if last is None:
-            self._wall[0] = time.perf_counter()
-            self._keyframe("start")
-        elif t > last:
-            steps = (t - last) * self._per_step
-            if abs(steps - round(steps)) > 1e-6:
-                self._keyframe(f"time advanced {t - last:.9g} s, not a whole number of {self._dt:g} s steps")
-        elif self._same_instant():
-            if force or self._due(t, call):
-                self._capture(t, None)
-            return  # nothing new to log but, perhaps, a frame
-        else:
-            self._keyframe("state changed without a step" if t == last else "time went back")
-        self._last_time = t
         n = self._n_rows
+        row = self._row_views[n]
         if self._one_call:
-            mujoco.mj_getState(m, d, self._row_views[n], self._row_spec)
+            mujoco.mj_getState(self._model, self._data, row, self._row_spec)
         else:
-            self._get_row(self._row_views[n])
+            self._get_row(row)
+        # The time from the row just taken: right after mj_step, reading d.time costs a third of
+        # what the whole row does. MuJoCo advances time by adding the step, so one step on is
+        # exactly last + dt; anything else takes the slower checks.
+        t = row.item(0)
+        call = self._calls
+        self._calls = call + 1
+        last = self._last_time
+        if (last is None or t != last + self._dt) and not self._irregular(t, last, row, force, call):
+            return
+        self._last_time = t
         self._n_rows = n + 1
         if force:
             self._capture(t, None)
@@ -296,6 +291,23 @@ class Recorder:
                 self._capture(t, instant)
         if n + 1 == self.block:
             self._flush_states()
+
+    def _irregular(self, t: float, last: float | None, row: np.ndarray, force: bool, call: int) -> bool:
+        """record() at other than one step after the last row: False when there is no new row to log."""
+        if last is None:
+            self._wall[0] = time.perf_counter()
+            self._keyframe("start")
+        elif t > last:
+            steps = (t - last) * self._per_step
+            if abs(steps - round(steps)) > 1e-6:
+                self._keyframe(f"time advanced {t - last:.9g} s, not a whole number of {self._dt:g} s steps")
+        elif np.array_equal(row, self._rows[self._n_rows - 1] if self._n_rows else self._last_row, equal_nan=True):
+            if force or self._due(t, call):
+                self._capture(t, None)
+            return False  # the same instant again: nothing new to log but, perhaps, a frame
+        else:
+            self._keyframe("state changed without a step" if t == last else "time went back")
+        return True
 
     def _due(self, t: float, call: int) -> bool:
         return t >= self._next_frame if self.every is None else call % self.every == 0
@@ -348,13 +360,6 @@ class Recorder:
             mujoco.mj_getState(m, d, row[:self._n_state], STATE_SPEC)
             mujoco.mj_getState(m, d, row[self._n_state:], self.control_spec)
 
-    def _same_instant(self) -> bool:
-        """Called again at the time of the last row: true when neither state nor controls changed."""
-        now = np.empty(self._n_state + self._n_control)
-        self._get_row(now)
-        last = self._rows[self._n_rows - 1] if self._n_rows else self._last_row
-        return bool(np.array_equal(now, last, equal_nan=True))
-
     def _keyframe(self, reason: str) -> None:
         m, d = self.sim.model, self.sim.data
         state = np.empty(mujoco.mj_stateSize(m, KEYFRAME_SPEC))
@@ -398,9 +403,12 @@ class Recorder:
             self.writer.write_serialized(STATE_TOPIC, data, rows[0, 0])
             self._first_row += n
             self._n_rows = 0
+        if self._n_frames and time.perf_counter() - self._frames_written > self.writer.flush_interval:
+            self._flush_frames()
 
     def _flush_frames(self) -> None:
         n, self._n_frames = self._n_frames, 0
+        self._frames_written = time.perf_counter()
         if n:
             rows = self._frame_buffer[:n]
             self._write_frames(*(rows[:, sl].reshape((n,) + shape) for sl, shape in self._fields.values()))
