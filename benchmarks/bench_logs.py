@@ -1,6 +1,6 @@
 """Logging costs: recording overhead, reading speed, replay --check speed, against their targets.
 
-    PYTHONPATH=. python benchmarks/bench_logs.py [--steps 5000] [--repeats 5]
+    PYTHONPATH=. python benchmarks/bench_logs.py [--steps 5000] [--repeats 25]
 
 What is measured (80-65-50 in water, Euler at 8 ms, actuator 0 ramped up and down, one core):
 
@@ -189,7 +189,7 @@ def readings(repeats: int) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--steps", type=int, default=5000, help="steps per run (default 5000: 40 s simulated)")
-    parser.add_argument("--repeats", type=int, default=15, help="rounds of runs (default 15)")
+    parser.add_argument("--repeats", type=int, default=25, help="rounds of runs (default 25: on a shared VM the median needs them)")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)

@@ -60,8 +60,12 @@ class FrameRecords:
             nsec_index.append(nanos_at + body)
             at, first_value = body + len(proto), first_value + template.n_values
         join = np.concatenate
-        return (join(pieces), join(index), join(byte_index), join(sec_index), join(nsec_index), join(time_index),
-                np.array(starts), np.diff(starts + [at]))
+        # Each double is written through a float64 view of the block that starts at its offset
+        # modulo 8 (one element each, not eight bytes): one group of slots per such offset.
+        slots, columns = join(byte_index)[::8], join(index)
+        doubles = [(r, (at - r) // 8, (slots[mine] - r) // 8, columns[mine])
+                   for r in range(8) if len(mine := np.flatnonzero(slots % 8 == r))]
+        return (join(pieces), doubles, join(sec_index), join(nsec_index), join(time_index), np.diff(starts + [at]))
 
     def encode(self, values: np.ndarray, stamps_ns: np.ndarray) -> tuple[list[int], np.ndarray, bytes, np.ndarray]:
         """(channels, stamps, records, sizes) for LogWriter.write_records: frame by frame, each
@@ -81,9 +85,11 @@ class FrameRecords:
         for code in np.unique(codes).tolist():
             key = (code // 16, code % 16)
             rows = np.flatnonzero(codes == code)
-            proto, index, byte_index, sec_index, nsec_index, time_index, _, record_sizes = self._layout(key)
+            proto, doubles, sec_index, nsec_index, time_index, record_sizes = self._layout(key)
             block = np.tile(proto, (len(rows), 1))
-            block[:, byte_index] = np.ascontiguousarray(values[rows][:, index]).view(np.uint8).reshape(len(rows), -1)
+            mine = values[rows]
+            for start, width, slots, columns in doubles:
+                block[:, start:start + 8 * width].view("<f8")[:, slots] = mine[:, columns]
             block[:, time_index] = np.tile(stamp_bytes[rows], (1, len(time_index) // 8))
             for positions, numbers, length in ((sec_index, seconds[rows], key[0]), (nsec_index, nanos[rows], key[1])):
                 if length and len(positions):
