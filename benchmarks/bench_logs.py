@@ -75,6 +75,7 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
     rng = random.Random(0)
     walls = {name: [] for name in configs}
     cpus = {name: [] for name in configs}
+    sizes = {}
     for _ in range(repeats):
         order = list(configs)
         rng.shuffle(order)
@@ -83,14 +84,15 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
             wall, cpu = run(steps, None if options is None else folder / "overhead.mcap", **(options or {}))
             walls[name].append(wall)
             cpus[name].append(cpu)
+            if options is not None:
+                sizes[name] = (folder / "overhead.mcap").stat().st_size
     base_wall, base_cpu = np.array(walls["no logging"]), np.array(cpus["no logging"])
-    size = (folder / "overhead.mcap").stat().st_size
     print(f"\nLogging overhead, {steps} steps ({steps * SPEC.simulation.timestep:g} s simulated) per run, "
           f"{repeats} rounds; median over rounds of (logged / unlogged in the same round) - 1:")
     # Two more views of the same runs: the interquartile range of the paired ratios (how much
     # the machine's load moves them), and the ratio of the fastest runs (best of rounds, as
     # timeit reports: interference only ever adds time).
-    print(f"  {'configuration':58s} {'us/step':>8s} {'wall':>8s} {'CPU':>8s} {'wall IQR':>14s} {'best':>7s}")
+    print(f"  {'configuration':58s} {'us/step':>8s} {'wall':>8s} {'CPU':>8s} {'wall IQR':>14s} {'best':>7s} {'log':>8s}")
     full = None
     for name in configs:
         per_step = np.median(walls[name]) / steps * 1e6
@@ -101,11 +103,11 @@ def overhead(steps: int, repeats: int, folder: Path) -> None:
         wall, (low, high) = np.median(ratios), np.percentile(ratios, [25, 75])
         cpu = np.median(np.array(cpus[name]) / base_cpu - 1) * 100
         best = (min(walls[name]) / base_wall.min() - 1) * 100
-        print(f"  {name:58s} {per_step:8.1f} {wall:7.1f}% {cpu:7.1f}% {low:6.1f}..{high:5.1f}% {best:6.1f}%")
+        print(f"  {name:58s} {per_step:8.1f} {wall:7.1f}% {cpu:7.1f}% {low:6.1f}..{high:5.1f}% {best:6.1f}% "
+              f"{sizes[name] / 1e6:5.2f} MB")
         if "default" in name:
             full = wall
-    print(f"  target: full rate <= 15 %: {'MET' if full <= 15 else 'NOT MET'} ({full:.1f} %); "
-          f"last log (every step) {size / 1e6:.2f} MB")
+    print(f"  target: full rate <= 15 %: {'MET' if full <= 15 else 'NOT MET'} ({full:.1f} %)")
 
 
 def in_loop_share(steps: int, folder: Path) -> None:

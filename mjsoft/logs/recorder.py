@@ -55,7 +55,7 @@ S = mujoco.mjtState
 STATE_SPEC = int(S.mjSTATE_FULLPHYSICS)
 KEYFRAME_SPEC = int(S.mjSTATE_INTEGRATION)
 # Hz of simulated time. Each frame costs ~40-50 us (eight messages), a step's state ~2-3 us, so
-# this sets the logging overhead (benchmarks/bench_logs.py): 5 Hz keeps it near 10 % of a 50 us
+# this sets the logging overhead (benchmarks/bench_logs.py): 5 Hz keeps it near 12 % of a 50 us
 # step. The display channels are for looking at a run (plots of seconds-long ramps, the 3D view,
 # whose transforms a viewer interpolates); analysis at full rate reads the state stream, or the
 # channels recomputed at every step (replay --export --derived).
