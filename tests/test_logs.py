@@ -41,7 +41,7 @@ def test_template_decodes_as_protobuf_builds():
     xpos[0, 0] = 0.0
     xquat[1, 2, 1] = -0.0
     xpos[2, 3, 2] = np.nan
-    encoded = template.encode_many(xpos, xquat, stamps)
+    encoded = template.template.encode_many(template.values(xpos, xquat), stamps)
     for k, data in enumerate(encoded):
         decoded = FrameTransforms.FromString(data)
         assert len(decoded.transforms) == n

@@ -22,9 +22,10 @@ At the display rate (DISPLAY_RATE Hz of simulated time by default), for plots an
     /scene/arm             foxglove.SceneUpdate      plates, tubes, spacers, mount: once, frame-locked
 
 The display channels hold exactly what ArmSim's readings return at the instant they are taken
-(`sim.segment_shapes()`, `sim.base_wrench()`, ...), computed for a whole block of frames at
-once with the same functions (mjsoft.sim.shapes_from_sites, mount_wrench) and encoded with
-mjsoft.logs.wire; that is what keeps recording every step within a few microseconds.
+(`sim.segment_shapes()`, `sim.base_wrench()`, ...): a frame's rows of mjData are copied in one
+gather (mjsoft.logs.gather), computed for a whole batch of frames at once with the same
+functions (mjsoft.sim.shapes_from_sites, mount_wrench) and encoded as whole MCAP records
+(mjsoft.logs.frames); that is what keeps recording every step within a few microseconds.
 """
 
 from __future__ import annotations

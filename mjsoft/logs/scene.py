@@ -107,9 +107,6 @@ class TransformsTemplate:
         of bodies 1.., MuJoCo order."""
         return np.concatenate([xpos, xquat], axis=-1).reshape(len(xpos), -1)
 
-    def encode_many(self, xpos: np.ndarray, xquat: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        return self.template.encode_many(self.values(xpos, xquat), stamps_ns)
-
 
 @functools.lru_cache(maxsize=64)
 def _transforms_template(names: tuple[str, ...]) -> Template:
@@ -162,9 +159,6 @@ class ActuatorLinesTemplate:
         frames = len(site_xpos)
         values = np.concatenate([site_xpos.reshape(frames, -1), self.colours(pressure).reshape(frames, -1)], axis=1)
         return values[:, self._order]
-
-    def encode_many(self, site_xpos: np.ndarray, pressure: np.ndarray, stamps_ns: np.ndarray) -> list[bytes]:
-        return self.template.encode_many(self.values(site_xpos, pressure), stamps_ns)
 
 
 @functools.lru_cache(maxsize=64)

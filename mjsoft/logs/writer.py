@@ -44,7 +44,7 @@ def _sync_file_range():
     """Linux's sync_file_range, or None: it starts writing a file's pages to disk and returns."""
     try:
         call = ctypes.CDLL(None, use_errno=True).sync_file_range
-    except (OSError, AttributeError):
+    except (OSError, AttributeError, TypeError):  # not Linux
         return None
     call.argtypes = [ctypes.c_int, ctypes.c_int64, ctypes.c_int64, ctypes.c_uint]
     return call
