@@ -45,10 +45,10 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mjsoft.logs import messages as msg
 from mjsoft.logs import wire
 from mjsoft.logs.frames import FrameRecords
+from mjsoft.logs.gather import MjDataGather
 from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
-from mjsoft.logs.gather import MjDataGather
 from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_constraint_force
 from mjsoft.spec import spec_hash
 
