@@ -22,6 +22,8 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from mcap.opcode import Opcode
+from mcap.records import MessageIndex
 from mcap.well_known import MessageEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
@@ -90,6 +92,22 @@ def message_records(channels: list[int], stamps: list[int], datas: list[bytes]) 
     return b"".join(parts), lengths + size
 
 
+class PackedMessageIndex(MessageIndex):
+    """mcap's MessageIndex record, its (time, offset) entries written in one pack.
+
+    mcap writes each entry with two Python calls (~2 us an entry, paid when a chunk is
+    finished: 16 us a display frame); the bytes are the same.
+    """
+
+    def write(self, stream) -> None:
+        stream.start_record(Opcode.MESSAGE_INDEX)
+        stream.write2(self.channel_id)
+        entries = np.array(self.records, dtype="<u8").tobytes()
+        stream.write4(len(entries))
+        stream.write(entries)
+        stream.finish_record()
+
+
 def records_appender(writer: Writer):
     """A function adding many Message records to `writer` at once, exactly as add_message would.
 
@@ -111,7 +129,6 @@ def records_appender(writer: Writer):
         if builder is None or not isinstance(builder.message_indices, dict) or builder.num_messages is None:
             return None
         builder.record_writer._buffer.tell()
-        from mcap.records import MessageIndex
     except (AttributeError, ImportError, TypeError):
         return None
     counts = stats.channel_message_counts
@@ -148,7 +165,7 @@ def records_appender(writer: Writer):
             for channel in dict.fromkeys(channels[start:stop]):
                 index = indices.get(channel)
                 if not index:
-                    index = indices[channel] = MessageIndex(channel_id=channel, records=[])
+                    index = indices[channel] = PackedMessageIndex(channel_id=channel, records=[])
                 mine = np.flatnonzero(ids == channel)
                 index.records.extend(zip(span[mine].tolist(), offsets[mine].tolist()))
             buffer.write(view[bounds[start]:bounds[stop]])
