@@ -221,10 +221,7 @@ class Recorder:
             self._fields[name] = (slice(start, start + size), shape)
             start += size
         self._frame_buffer = np.empty((FRAME_BATCH, start))
-        gathered = slice(self._fields["length"][0].start, start)
-        weld = self._fields["weld"][0]
-        self._frame_views = [(row[0:1], row[self._fields["ctrl"][0]], row[self._fields["act"][0]], row[gathered],
-                              row[weld]) for row in self._frame_buffer]
+        self._gathered = slice(self._fields["length"][0].start, start)
         self._armature = m.dof_armature[self._dofs].copy()
         self._n_frames = 0
         self._frames_written = time.perf_counter()
@@ -330,15 +327,15 @@ class Recorder:
             period = 1.0 / self.display_rate
             # The next frame on the grid of display periods, so frames stay evenly spaced in time.
             self._next_frame = (math.floor(stamp / period + 1e-9) + 1) * period - 1e-9
-        time_, ctrl, act, gathered, weld = self._frame_views[self._n_frames]
-        time_[0] = stamp
-        ctrl[:], act[:] = command, pressure
-        self._gather(gathered)
+        row, fields = self._frame_buffer[self._n_frames], self._fields
+        row[0] = stamp
+        row[fields["ctrl"][0]], row[fields["act"][0]] = command, pressure
+        self._gather(row[self._gathered])
         m = self._model
         if not (m.neq == 1 and d.nefc == d.ne):
             # Other constraints act too (contacts): the weld's own rows of J^T f, as in
             # mjsoft.sim.weld_generalized_force; the gather took all of qfrc_constraint.
-            weld[:] = weld_constraint_force(m, d, self.sim._weld, self.sim._base_dofs)
+            row[fields["weld"][0]] = weld_constraint_force(m, d, self.sim._weld, self.sim._base_dofs)
         self._n_frames += 1
         if self._n_frames == FRAME_BATCH:
             self._flush_frames()
