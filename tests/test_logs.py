@@ -297,6 +297,20 @@ def test_mjdata_gather_copies_the_rows_it_names():
     np.testing.assert_array_equal(again, expected)
 
 
+def test_scene_of_a_model_logged_again_is_the_same_message(tmp_path):
+    """The first log of a model builds /scene/arm directly, later ones fill a template of it."""
+    from mjsoft.logs import recorder
+    from mjsoft.logs.scene import arm_scene
+
+    recorder._scene_templates.clear()
+    model = ArmSim(load_arm("80-65-50")).model
+    for k in range(3):  # direct, template made, template reused
+        reader = LogReader(record_run(tmp_path / f"run{k}.mcap", steps=30))
+        (_, t, scene), = list(reader.messages(["/scene/arm"]))
+        assert scene.SerializeToString() == arm_scene(model, int(round(t * 1e9))).SerializeToString()
+    assert all(template is not None for template in recorder._scene_templates.values())
+
+
 def test_frame_records_are_the_templates_messages():
     """A whole frame's records at once are the records of each template's messages, one by one."""
     from mjsoft.logs.frames import FrameRecords

@@ -46,7 +46,7 @@ from mjsoft.logs import messages as msg
 from mjsoft.logs import wire
 from mjsoft.logs.frames import FrameRecords
 from mjsoft.logs.gather import MjDataGather
-from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene_template
+from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
 from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_constraint_force
@@ -128,17 +128,25 @@ def _pose_template() -> wire.Template:
     return wire.Template(build, 7)
 
 
-_scene_templates: dict[str, wire.Template] = {}
+_scene_templates: dict[str, wire.Template | None] = {}
 
 
-def _scene_template(model: mujoco.MjModel, digest: str) -> wire.Template:
-    """arm_scene's template for a model, by its digest: a dataset's logs of one arm share it."""
-    template = _scene_templates.get(digest)
-    if template is None:
-        if len(_scene_templates) >= 16:
+def _scene_message(model: mujoco.MjModel, digest: str, stamp_ns: int) -> bytes:
+    """The /scene/arm message of a model, by its digest.
+
+    Built directly the first time a model is logged in this process (a randomized dataset logs
+    each model once); from the second log of the same model on, through a template of it, which
+    costs two builds to make and a few numpy calls to fill.
+    """
+    if digest not in _scene_templates:
+        if len(_scene_templates) >= 64:
             _scene_templates.clear()
+        _scene_templates[digest] = None
+        return arm_scene(model, stamp_ns).SerializeToString()
+    template = _scene_templates[digest]
+    if template is None:
         template = _scene_templates[digest] = arm_scene_template(model)
-    return template
+    return template.encode([], stamp_ns)
 
 
 @functools.lru_cache(maxsize=64)
@@ -415,8 +423,7 @@ class Recorder:
         w, spec = self.writer, self.sim.spec
         stamps = np.round(time * 1e9).astype(np.int64)
         if not self._scene_written:
-            scene = _scene_template(self.sim.model, self._digest).encode([], int(stamps[0]))
-            w.write_serialized(SCENE_TOPIC, scene, time[0])
+            w.write_serialized(SCENE_TOPIC, _scene_message(self.sim.model, self._digest, int(stamps[0])), time[0])
             self._scene_written = True
         a, b = self._split
         with np.errstate(all="ignore"):  # a diverged run still logs (NaN) up to where it failed
