@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from mjsoft.logs.wire import Template, varint_lengths
+from mjsoft.logs.wire import Template, fill_varints, varint_lengths
 from mjsoft.logs.writer import MESSAGE_HEADER, MESSAGE_OPCODE
 
 _HEADER = MESSAGE_HEADER.itemsize
@@ -91,11 +91,8 @@ class FrameRecords:
             for start, width, slots, columns in doubles:
                 block[:, start:start + 8 * width].view("<f8")[:, slots] = mine[:, columns]
             block[:, time_index] = np.tile(stamp_bytes[rows], (1, len(time_index) // 8))
-            for positions, numbers, length in ((sec_index, seconds[rows], key[0]), (nsec_index, nanos[rows], key[1])):
-                if length and len(positions):
-                    digits = (numbers[:, None] >> (7 * np.arange(length))) & 0x7F
-                    digits[:, :-1] |= 0x80
-                    block[:, positions] = np.tile(digits.astype(np.uint8), (1, len(positions) // length))
+            fill_varints(block, sec_index, seconds[rows], key[0])
+            fill_varints(block, nsec_index, nanos[rows], key[1])
             raw, size = block.tobytes(), block.shape[1]
             for k, row in enumerate(rows.tolist()):
                 frame_rows[row] = raw[k * size:(k + 1) * size]

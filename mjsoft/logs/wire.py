@@ -121,6 +121,15 @@ def varint_lengths(values: np.ndarray) -> np.ndarray:
     return np.searchsorted(_VARINT_LIMITS, np.asarray(values, dtype=np.uint64), side="right")
 
 
+def fill_varints(block: np.ndarray, positions: np.ndarray, numbers: np.ndarray, length: int) -> None:
+    """Write numbers[r] as a `length`-byte varint into row r of `block` (uint8), at each run of
+    `length` positions in `positions` (a template's Timestamp seconds or nanos slots)."""
+    if length and len(positions):
+        digits = (numbers[:, None] >> (7 * np.arange(length))) & 0x7F
+        digits[:, :-1] |= 0x80
+        block[:, positions] = np.tile(digits.astype(np.uint8), (1, len(positions) // length))
+
+
 class Template:
     """A message shape whose doubles (and timestamps) change from one instance to the next.
 
@@ -191,13 +200,8 @@ class Template:
             proto, index, byte_index, sec_index, nsec_index = self._shape(key)
             block = np.tile(proto, (len(rows), 1))
             block[:, byte_index] = np.ascontiguousarray(values[rows][:, index]).view(np.uint8).reshape(len(rows), -1)
-            for positions, numbers, length in ((sec_index, seconds[rows], key[0]), (nsec_index, nanos[rows], key[1])):
-                if length:
-                    groups = len(positions) // length
-                    shifts = 7 * np.arange(length)
-                    digits = (numbers[:, None] >> shifts) & 0x7F
-                    digits[:, :-1] |= 0x80
-                    block[:, positions] = np.tile(digits.astype(np.uint8), (1, groups))
+            fill_varints(block, sec_index, seconds[rows], key[0])
+            fill_varints(block, nsec_index, nanos[rows], key[1])
             raw, size = block.tobytes(), block.shape[1]
             for k, row in enumerate(rows.tolist()):
                 out[row] = raw[k * size:(k + 1) * size]
