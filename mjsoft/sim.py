@@ -233,12 +233,17 @@ def weld_wrench(model: mujoco.MjModel, data: mujoco.MjData, weld: int, base_body
     return Wrench(force=force, torque=torque)
 
 
+def weld_acts_alone(model: mujoco.MjModel, data: mujoco.MjData) -> bool:
+    """True when the weld is the only constraint acting (no other equality, no contact): its
+    force on the base dofs is then all of qfrc_constraint."""
+    return model.neq == 1 and data.nefc == data.ne
+
+
 def weld_constraint_force(model: mujoco.MjModel, data: mujoco.MjData, weld: int, dofs: slice) -> np.ndarray:
     """The weld's constraint force J^T f on the base's six free-joint dofs."""
     m, d = model, data
-    if m.neq == 1 and d.nefc == d.ne:
-        # The weld is the only constraint acting: its force on the dofs is all of qfrc_constraint
-        # (MuJoCo's J^T f, the sum below), read without assembling it again.
+    if weld_acts_alone(m, d):
+        # All of qfrc_constraint (MuJoCo's J^T f, the sum below), read without assembling it again.
         return d.qfrc_constraint[dofs]
     rows = np.flatnonzero((d.efc_type == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (d.efc_id == weld))
     jac = d.efc_J.reshape(d.nefc, m.nv)[rows][:, dofs]

@@ -49,7 +49,7 @@ from mjsoft.logs.gather import MjDataGather
 from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.model import TIP_SITE, actuator_name
-from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_constraint_force
+from mjsoft.sim import ArmSim, mount_wrench, shapes_from_sites, weld_acts_alone, weld_constraint_force
 from mjsoft.spec import spec_hash
 
 S = mujoco.mjtState
@@ -339,11 +339,10 @@ class Recorder:
         row[0] = stamp
         row[fields["ctrl"][0]], row[fields["act"][0]] = command, pressure
         self._gather(row[self._gathered])
-        m = self._model
-        if not (m.neq == 1 and d.nefc == d.ne):
-            # Other constraints act too (contacts): the weld's own rows of J^T f, as in
-            # mjsoft.sim.weld_generalized_force; the gather took all of qfrc_constraint.
-            row[fields["weld"][0]] = weld_constraint_force(m, d, self.sim._weld, self.sim._base_dofs)
+        if not weld_acts_alone(self._model, d):
+            # Other constraints act too (contacts): the gather took all of qfrc_constraint, the
+            # frame needs the weld's own rows of J^T f.
+            row[fields["weld"][0]] = weld_constraint_force(self._model, d, self.sim._weld, self.sim._base_dofs)
         self._n_frames += 1
         if self._n_frames == FRAME_BATCH:
             self._flush_frames()

@@ -280,8 +280,8 @@ class LogWriter:
             self.flush()
         if _START_WRITEBACK is not None:
             # close() fsyncs the file (a finished log survives a power cut); having the kernel
-            # start writing each megabyte as it is written leaves that fsync little to wait
-            # for (3-4 ms of a 4 MB log down to ~0.5 ms) at ~0.2 ms a megabyte to start it.
+            # start writing each megabyte as it is written leaves that fsync less to wait for
+            # (measured on a 4 MB log: 3.4 ms down to 1.5 ms, for ~0.6 ms of starts).
             written = os.lseek(self._fd, 0, os.SEEK_CUR)
             if written - self._written_back >= WRITEBACK_BYTES:
                 _START_WRITEBACK(self._fd, self._written_back, written - self._written_back, _SYNC_FILE_RANGE_WRITE)
