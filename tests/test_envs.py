@@ -90,7 +90,7 @@ def test_suction_lifts_the_object_by_contact_only(pick_env):
                 best = max(best, pick_env.physics.object_position()[2] - z0)
         lifted.append(best)
     assert max(lifted) > 0.003, lifted
-    assert pick_env.physics.arm.model.neq == 1  # the base weld only: nothing welds the object
+    assert pick_env.physics.arm.model.neq == 0  # no equality at all: the base sits on its mount spring
 
 
 # --- actions ----------------------------------------------------------------------------------------
