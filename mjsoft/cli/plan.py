@@ -9,8 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from mjsoft.cli.common import say
+from mjsoft.control.registry import CONTROLLERS, Setup, label, make_controller, parse_controllers
 from mjsoft.errors import UsageError
+from mjsoft.experiments.plan_run import ExecutionSettings
 from mjsoft.files import check_output_path, write_json
+from mjsoft.logs import default_log_path
 from mjsoft.planning.planners import PLANNERS
 from mjsoft.planning.query import outcome_json, plan_to_tip
 from mjsoft.planning.scene import load_scene
@@ -31,9 +34,19 @@ the plan: curvature waypoints (1/m per segment, base first), every motion betwee
 certified collision-free all along (the band grown by the margin at checked states; see
 docs/planning.md), timed so that no point of the arm moves faster than the scene's speed.
 
+--execute: the plan run on the MuJoCo arm (docs/planning.md, "Running a plan"): the scene's
+obstacles as box geoms, contact on; the arm starts at rest in the plan's first shape, is held
+there for --lead-in s, follows the plan through --controller (re-aimed at the plan's curvatures
+before each decision) and holds the last shape for --settle s. Reported: contacts with the
+obstacles (steps, deepest penetration, largest normal force), the tip's deviation from the plan
+(RMS and max, m: against the reference at the same time, and against the nearest point of the
+planned tip path); the run is logged as MCAP (--log, default logs/plan-SCENE-CONTROLLER-TIME.mcap;
+`mjsoft replay LOG --check` re-simulates it). Controllers: {controllers}.
+
 examples:
-  mjsoft plan 80-65-50 plan-gap --goal 0.25 0.55 --png gap.png
-  mjsoft plan 80-65-50 plan-shelf --goal 180mm 400mm --planner rrtstar --json shelf.json
+  mjsoft plan 80-65-50 plan-rock --goal -0.12 640mm --png rock.png
+  mjsoft plan 80-65-50 plan-reef --goal 0.1 0.5 --planner rrtstar --json reef.json
+  mjsoft plan 80-65-50 plan-rock --goal -0.12 640mm --execute --controller quasistatic:loop=pi --png run.png
 """
 
 
@@ -44,7 +57,8 @@ def register(sub) -> None:
                     "shape until its tip is within the scene's goal tolerance of --goal, avoiding SCENE's "
                     "obstacles, with RRT, RRT-Connect or RRT* in curvature space (OMPL). 000's collision test: "
                     "boxes around each arc grown by half the thickness, then exact arc/segment intersection.",
-        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+        epilog=EPILOG.format(controllers=", ".join(sorted(CONTROLLERS))),
+        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("arm", metavar="ARM", help="planar reference arm (e.g. 80-65-50) or spec TOML, or one of 000's "
                                               f"arms ({', '.join(SOFTSIM_ARMS)})")
     p.add_argument("scene", metavar="SCENE", help="scene file (tasks/plan-*.toml) or a shipped scene's name")
@@ -59,7 +73,19 @@ def register(sub) -> None:
     p.add_argument("--speed", help="fastest any point of the arm moves along the plan: m/s or with a unit "
                                    "(default: the scene's [timing] speed)")
     p.add_argument("--json", type=Path, metavar="PATH", help="write the plan as JSON here")
-    p.add_argument("--png", type=Path, metavar="PATH", help="draw the obstacles and the arm along the plan here")
+    p.add_argument("--png", type=Path, metavar="PATH", help="draw the obstacles and the arm along the plan here "
+                                                            "(with --execute, the simulated tip too)")
+    run_group = p.add_argument_group("running the plan on the simulated arm")
+    run_group.add_argument("--execute", action="store_true", help="run the plan on the MuJoCo arm among the obstacles")
+    run_group.add_argument("--controller", default="curvature-pi", metavar="NAME[:KEY=VALUE...]",
+                           help="the controller that tracks the plan, with options as for `mjsoft compare` "
+                                "(default: curvature-pi)")
+    d = ExecutionSettings()
+    run_group.add_argument("--lead-in", metavar="T", help=f"s held at the first shape before the plan "
+                                                          f"(default: {d.lead_in:g} s)")
+    run_group.add_argument("--settle", metavar="T", help=f"s held at the last shape after it (default: {d.settle:g} s)")
+    run_group.add_argument("--log", type=Path, metavar="PATH",
+                           help="the run's MCAP log (default: logs/plan-SCENE-CONTROLLER-TIME.mcap)")
     p.set_defaults(func=run)
 
 
@@ -76,10 +102,40 @@ def _settings(args, scene):
     return dataclasses.replace(scene.planner, **changes) if changes else scene.planner
 
 
+def _execution(args, spec, scene_name: str):
+    """(controller name, options, ExecutionSettings, log path) for --execute, checked before planning."""
+    if spec is None:
+        raise UsageError(f"--execute: {args.arm} is one of 000's arms, which exist only in the plane (no spec to "
+                         f"simulate); give a reference arm or a spec file")
+    chosen = parse_controllers(args.controller)
+    if len(chosen) != 1:
+        raise UsageError(f"--controller: one controller, got {args.controller!r}")
+    name, options = chosen[0]
+    make_controller(name, spec, None, Setup(options=dict(options)))  # unknown names and options fail now
+    times = {}
+    for key, flag in (("lead_in", "--lead-in"), ("settle", "--settle")):
+        value = getattr(args, key)
+        if value is not None:
+            try:
+                times[key] = to_si(value, "time", flag)
+            except UnitError as exc:
+                raise UsageError(str(exc)) from None
+            if not times[key] >= 0:
+                raise UsageError(f"{flag}: must be >= 0 s, got {value}")
+    settings = dataclasses.replace(ExecutionSettings(), **times)
+    log = args.log if args.log is not None else default_log_path("plan", f"{scene_name}-{label(name, options)}")
+    check_output_path(log, "--log")
+    return name, options, settings, log
+
+
 def run(args) -> int:
     for option, path in (("--json", args.json), ("--png", args.png)):
         if path is not None:
             check_output_path(path, option)
+    for option in ("--controller", "--lead-in", "--settle", "--log"):
+        attr = option[2:].replace("-", "_")
+        if not args.execute and getattr(args, attr) not in (None, "curvature-pi"):
+            raise UsageError(f"{option}: only with --execute")
     try:
         goal = np.array([to_si(v, "length", "--goal") for v in args.goal])
         speed = to_si(args.speed, "velocity", "--speed") if args.speed is not None else None
@@ -93,6 +149,7 @@ def run(args) -> int:
     if args.start is not None and len(args.start) != arm.n_segments:
         raise UsageError(f"--start: {name} has {arm.n_segments} segments, got {len(args.start)} value(s)")
     settings = _settings(args, scene)
+    execution = _execution(args, spec, scene.name) if args.execute else None
     outcome = plan_to_tip(arm, scene, goal, args.start, settings, speed)
     r = outcome.result
     say(f"{name} in {scene.name} ({len(scene.obstacles)} obstacle segments): {PLANNERS[r.planner]}, seed "
@@ -107,14 +164,31 @@ def run(args) -> int:
         for t, k in zip(timed.times, timed.curvatures):
             say(f"  {t:6.2f}   " + "  ".join(f"{v:7.3f}" for v in k))
     else:
-        say(f"no plan within {settings.budget} motion checks ({r.seconds:.1f} s)")
+        say(f"no plan within {settings.budget} motion checks ({r.seconds:.1f} s)"
+            + ("; nothing to execute" if execution is not None else ""))
+    executed = None
+    if execution is not None and r.solved:
+        from mjsoft.experiments.plan_run import execute_plan
+
+        controller, options, run_settings, log = execution
+        executed = execute_plan(spec, arm, outcome.timed, scene.obstacles, controller, options, run_settings,
+                                seed=settings.seed, log=log,
+                                config={"scene": scene.name, "goal": goal.tolist(), "planner": settings.planner,
+                                        "planner_seed": settings.seed})
+        say(executed.summary())
+        say(f"wrote {executed.log}")
     if args.json is not None:
-        write_json(args.json, outcome_json(outcome, spec))
+        data = outcome_json(outcome, spec)
+        if executed is not None:
+            data["execution"] = executed.to_json()
+        write_json(args.json, data)
         say(f"wrote {args.json}")
     if args.png is not None:
         from mjsoft.planning.draw import draw_plan
 
         draw_plan(arm, scene.obstacles, outcome.timed, args.png, goal=goal, start=outcome.start,
-                  title=f"{name} in {scene.name}: {PLANNERS[r.planner]}" + ("" if r.solved else " (no plan)"))
+                  title=f"{name} in {scene.name}: {PLANNERS[r.planner]}" + ("" if r.solved else " (no plan)")
+                  + ("" if executed is None else f", run with {executed.controller}"),
+                  simulated_tip=None if executed is None else executed.tip[executed.tracked])
         say(f"wrote {args.png}")
     return 0 if r.solved else 1

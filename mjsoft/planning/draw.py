@@ -12,9 +12,11 @@ from mjsoft.planning.path import TimedPath
 
 
 def draw_plan(arm: PlanarArm, obstacles, timed: TimedPath | None, path: str | Path, goal=None, start=None,
-              frames: int = 12, title: str = "", depth_down: bool = True) -> Path:
+              frames: int = 12, title: str = "", depth_down: bool = True, simulated_tip=None,
+              simulated_label: str = "simulated tip") -> Path:
     """Write a PNG: obstacles (black), the arm's outline at `frames` instants along the plan
-    (light to dark), the start (blue) and the end (green) shapes, the goal (red cross).
+    (light to dark), the start (blue) and the end (green) shapes, the goal (red cross), and
+    `simulated_tip` ((K, 2) or (K, 3) points of the arm frame, x first and z last) as a line.
 
     depth_down draws the arm frame's z downwards, as the reference arms hang from their mount.
     """
@@ -43,6 +45,9 @@ def draw_plan(arm: PlanarArm, obstacles, timed: TimedPath | None, path: str | Pa
         shape(timed.curvatures[-1], facecolor=(0.2, 0.6, 0.2, 0.35), edgecolor="tab:green", lw=1, label="end")
     if start is not None:
         shape(np.asarray(start), facecolor=(0.2, 0.3, 0.8, 0.3), edgecolor="tab:blue", lw=1, label="start")
+    if simulated_tip is not None:
+        sim_tip = np.asarray(simulated_tip, dtype=float)
+        ax.plot(sim_tip[:, 0], sign * sim_tip[:, -1], color="tab:purple", lw=1, ls="--", label=simulated_label)
     if goal is not None:
         ax.plot([goal[0]], [sign * goal[1]], "x", color="tab:red", ms=10, mew=2, label="goal")
     ax.plot([-0.06, 0.06], [0, 0], color="tab:brown", lw=5, label="mount")
