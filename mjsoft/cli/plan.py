@@ -45,7 +45,7 @@ planned tip path); the run is logged as MCAP (--log, default logs/plan-SCENE-CON
 
 examples:
   mjsoft plan 80-65-50 plan-rock --goal -0.12 640mm --png rock.png
-  mjsoft plan 80-65-50 plan-reef --goal 0.1 0.5 --planner rrtstar --json reef.json
+  mjsoft plan softsim-1.8 plan-reef --goal -0.2 0.62 --planner rrtstar --json reef.json
   mjsoft plan 80-65-50 plan-rock --goal -0.12 640mm --execute --controller quasistatic:loop=pi --png run.png
 """
 

@@ -10,8 +10,8 @@ time per plan. Chosen here (docs/planning.md):
   thickness and maximum curvature of each of 000's columns (kappa_max t = 0.22 for all four,
   the same strain the reference arms reach at their rated pressure);
 - scenes: `scenes` seeded scenes of `boxes` boxes each (4 segments a box: 20 obstacle
-  segments), sides 4-14 cm, centres over x in [-0.5, 0.5] m, z in [0.15, 0.7] m of the arm's
-  plane; the same scenes for every arm;
+  segments), sides 4-10 cm, centres 0.3-0.7 m from the base within +-81 degrees of the
+  straight arm (`random_scene`); the same scenes for every arm;
 - problems: per scene and arm, seeded pairs of start and goal configurations, both free, drawn
   uniformly in the curvature box, the direct motion between them blocked (000's RRT plans to a
   goal configuration), drawn until `problems` of them are feasible (7 scenes x 6 = 000's 42 per
