@@ -27,6 +27,26 @@ def per_segment(value, n: int, name: str) -> tuple[float, ...]:
     return values
 
 
+def set_segment_fields(arm, width: str, spatial: bool):
+    """Check an arm dataclass's lengths, `width` field (thickness, diameter), max_curvature and
+    dead_lengths, set each as a tuple per segment and its PCC kinematics; returns the four."""
+    lengths = tuple(float(v) for v in np.atleast_1d(arm.lengths))
+    n = len(lengths)
+    if n == 0:
+        raise UsageError("lengths: an arm needs at least one segment")
+    check_positive(lengths, "lengths")
+    widths = per_segment(getattr(arm, width), n, width)
+    bound = per_segment(arm.max_curvature, n, "max_curvature")
+    dead = per_segment(arm.dead_lengths, n, "dead_lengths")
+    check_positive(widths, width)
+    check_positive(bound, "max_curvature")
+    check_positive(dead, "dead_lengths", allow_zero=True)
+    for name, value in (("lengths", lengths), (width, widths), ("max_curvature", bound), ("dead_lengths", dead)):
+        object.__setattr__(arm, name, value)
+    object.__setattr__(arm, "kinematics", PCCArm(lengths, dead, spatial=spatial, max_curvature=bound))
+    return lengths, widths, bound, dead
+
+
 def check_positive(values: tuple[float, ...], name: str, allow_zero: bool = False) -> None:
     """Each value finite and > 0 (>= 0 with allow_zero); the error names `name[i]`."""
     for i, v in enumerate(values):
@@ -62,25 +82,12 @@ class PlanarArm:
     kinematics: PCCArm = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        lengths = tuple(float(v) for v in np.atleast_1d(self.lengths))
+        lengths, thickness, bound, dead = set_segment_fields(self, "thickness", spatial=False)
         n = len(lengths)
-        if n == 0:
-            raise UsageError("lengths: an arm needs at least one segment")
-        check_positive(lengths, "lengths")
-        thickness = per_segment(self.thickness, n, "thickness")
-        bound = per_segment(self.max_curvature, n, "max_curvature")
-        dead = per_segment(self.dead_lengths, n, "dead_lengths")
-        check_positive(thickness, "thickness")
-        check_positive(bound, "max_curvature")
-        check_positive(dead, "dead_lengths", allow_zero=True)
         for i, (k, t) in enumerate(zip(bound, thickness)):
             if k * t / 2 >= 1:
                 raise UsageError(f"max_curvature[{i}]: {k:g} 1/m folds the inner edge of a {t:g} m thick band "
                                  f"(needs max_curvature * thickness / 2 < 1)")
-        for name, value in (("lengths", lengths), ("thickness", thickness), ("max_curvature", bound),
-                            ("dead_lengths", dead)):
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "kinematics", PCCArm(lengths, dead, spatial=False, max_curvature=bound))
         # Static layout of the pieces: every arc, then its dead section where it has one.
         seg, length, half, arc = [], [], [], []
         for i in range(n):

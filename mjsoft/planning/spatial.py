@@ -28,7 +28,7 @@ import numpy as np
 
 from mjsoft.errors import UsageError
 from mjsoft.mechanics.kinematics import PCCArm, polar_curvature
-from mjsoft.planning.arm import check_positive, per_segment
+from mjsoft.planning.arm import set_segment_fields
 from mjsoft.planning.band import BOX_PAD, TOUCH, arc_point, band_coordinates
 
 
@@ -55,21 +55,7 @@ class SpatialArm:
     kinematics: PCCArm = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        lengths = tuple(float(v) for v in np.atleast_1d(self.lengths))
-        n = len(lengths)
-        if n == 0:
-            raise UsageError("lengths: an arm needs at least one segment")
-        check_positive(lengths, "lengths")
-        diameter = per_segment(self.diameter, n, "diameter")
-        bound = per_segment(self.max_curvature, n, "max_curvature")
-        dead = per_segment(self.dead_lengths, n, "dead_lengths")
-        check_positive(diameter, "diameter")
-        check_positive(bound, "max_curvature")
-        check_positive(dead, "dead_lengths", allow_zero=True)
-        for name, value in (("lengths", lengths), ("diameter", diameter), ("max_curvature", bound),
-                            ("dead_lengths", dead)):
-            object.__setattr__(self, name, value)
-        object.__setattr__(self, "kinematics", PCCArm(lengths, dead, spatial=True, max_curvature=bound))
+        set_segment_fields(self, "diameter", spatial=True)
 
     @classmethod
     def from_spec(cls, spec) -> "SpatialArm":
