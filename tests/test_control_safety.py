@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from mjsoft.control import CurvatureFeedback, Goal, LoadCalibration, Quasistatic, QuasistaticLoad, Readings
 from mjsoft.control.safety import bound, safe_command
 from mjsoft.sim.arm_sim import ArmSim
-from mjsoft.sim.rollout import ratings, rollout
+from mjsoft.sim.rollout import command_bounds, rollout
 
 SPEC = reference("80-65-50")
 NU, NSEG = 6, 3
@@ -75,7 +75,7 @@ def assert_safe(u, top):
 @given(goal=curvature_goals, steps=st.lists(st.tuples(st.one_of(hostile, st.none()), observations), min_size=1,
                                            max_size=6))
 def test_every_command_is_within_the_ratings(controllers, sim, goal, steps):
-    top = ratings(sim)
+    top = command_bounds(sim).high
     for controller in controllers:
         controller.set_goal(goal)
         for time, observation in steps:
@@ -101,13 +101,13 @@ def test_bad_inputs_are_said(controllers, sim, pressure, goal):
 def test_tip_goals_anywhere_give_safe_commands(controllers, sim, tip):
     controller = controllers[2]
     controller.set_goal(Goal(tip=tuple(tip)))
-    assert_safe(controller.act(0.0, controller.observe(sim)), ratings(sim))
+    assert_safe(controller.act(0.0, controller.observe(sim)), command_bounds(sim).high)
 
 
 @PROPERTY
 @given(command=vectors(NU), held=vectors(NU), last=vectors(NU))
 def test_bound_and_the_safe_command(sim, command, held, last):
-    top = ratings(sim)
+    top = command_bounds(sim).high
     fallback = safe_command(top, held, last)
     assert_safe(fallback, top)
     u, reasons = bound(command, top, lambda: fallback)

@@ -10,15 +10,19 @@ from conftest import reference
 
 from mjsoft.experiments.hydro import RigidArmSim, RigidArmSpec, StrokeTask
 from mjsoft.sim.arm_sim import ArmSim, PressureError
-from mjsoft.sim.rollout import CommandTable, Hold, PolicyError, command_bounds, ratings, rollout
+from mjsoft.sim.rollout import CommandTable, Hold, PolicyError, command_bounds, rollout
 from mjsoft.spec.units import PSI
 
 
 def test_an_arms_command_range_is_its_ratings():
     sim = ArmSim(reference("80-65-50"))
     bounds = command_bounds(sim)
-    assert np.array_equal(bounds.high, ratings(sim)) and np.array_equal(bounds.low, np.zeros(6))
-    assert np.array_equal(sim.pressure_ratings(), ratings(sim))
+    spec_ratings = np.zeros(6)
+    for i, segment in enumerate(sim.spec.segments):
+        for k in range(segment.n_actuators):
+            spec_ratings[sim.actuator_index(i, k)] = segment.actuator.pressure_rating
+    assert np.array_equal(bounds.high, spec_ratings) and np.array_equal(bounds.low, np.zeros(6))
+    assert np.array_equal(sim.pressure_ratings(), spec_ratings)
 
 
 @pytest.mark.parametrize("pressure", [20 * PSI, -5 * PSI, float("nan")])

@@ -42,7 +42,7 @@ from mjsoft.errors import UsageError
 from mjsoft.mechanics.kinematics import PCCArm
 from mjsoft.mechanics.quasistatic import QuasistaticModel
 from mjsoft.sim.arm_sim import ArmSim
-from mjsoft.sim.rollout import Policy, ratings
+from mjsoft.sim.rollout import Policy, command_bounds
 from mjsoft.spec.arm import ArmSpec, validate
 
 
@@ -96,7 +96,7 @@ class Controller(Policy):
         if sim.spec.n_segments != self.spec.n_segments:
             raise UsageError(f"{self.name}: built for {self.spec.name} ({self.spec.n_segments} segments), "
                              f"given {sim.spec.name} ({sim.spec.n_segments})")
-        self.ratings = ratings(sim)
+        self.ratings = command_bounds(sim).high
         index = np.array([[sim.actuator_index(i, k) for k in range(2)] for i in range(self.spec.n_segments)])
         segments = np.arange(self.spec.n_segments)
         self._on_positive = index[segments, self._positive]

@@ -17,7 +17,7 @@ from dm_control.mujoco import wrapper
 
 from mjsoft.envs import arena
 from mjsoft.sim.arm_sim import ArmSim
-from mjsoft.sim.rollout import Policy, ratings, rollout
+from mjsoft.sim.rollout import Policy, command_bounds, rollout
 
 
 class _TaskCommand(Policy):
@@ -69,7 +69,7 @@ class ArmPhysics(mujoco.Physics):
                 self._ids[kind][name] = i
         arm = [sim.actuator_index(i, k) for i, seg in enumerate(sim.spec.segments) for k in range(seg.n_actuators)]
         self.arm_actuators = np.array(arm, dtype=np.intp)
-        self.ratings = ratings(sim)[self.arm_actuators]
+        self.ratings = command_bounds(sim).high[self.arm_actuators]
 
     # --- stepping ---------------------------------------------------------------------------
 

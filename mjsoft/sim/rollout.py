@@ -186,18 +186,6 @@ class RolloutResult:
     time: float  # simulated time at the end (s)
 
 
-def ratings(sim: ArmSim) -> np.ndarray:
-    """Upper bound of every actuator's command, model order: the pressure rating (Pa) of the
-    arm's actuators; for actuators a task adds (a gripper), the top of their ctrlrange (inf if
-    unlimited)."""
-    m = sim.model
-    out = np.where(m.actuator_ctrllimited.astype(bool), m.actuator_ctrlrange[:, 1], np.inf)
-    for i, seg in enumerate(sim.spec.segments):
-        for k in range(seg.n_actuators):
-            out[sim.actuator_index(i, k)] = seg.actuator.pressure_rating
-    return out
-
-
 @dataclass(frozen=True)
 class CommandBounds:
     """The range every actuator's command must lie in (model order), and its unit for messages."""
