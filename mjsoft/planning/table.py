@@ -279,4 +279,6 @@ def format_table(result: TableResult) -> str:
                      + "".join(cell(None if r['solved_of_feasible'] is None else r['solved_of_feasible'] * 100,
                                     ">9.1f") + ("%" if r['solved_of_feasible'] is not None else "") for r in rows))
         lines.append(f"{label + ': median s per plan':32}" + "".join(cell(r['median_seconds'], ">10.3f") for r in rows))
+        # Wall time is the measure; CPU time says what it would be on an unshared core.
+        lines.append(f"{label + ': median CPU s':32}" + "".join(cell(r['median_cpu_seconds'], ">10.3f") for r in rows))
     return "\n".join(lines)
