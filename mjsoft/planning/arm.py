@@ -27,6 +27,27 @@ def per_segment(value, n: int, name: str) -> tuple[float, ...]:
     return values
 
 
+class SegmentSizes:
+    """The sizes every planning arm (PlanarArm, SpatialArm) has from its per-segment fields."""
+
+    lengths: tuple[float, ...]
+    dead_lengths: tuple[float, ...]
+    max_curvature: tuple[float, ...]
+
+    @property
+    def n_segments(self) -> int:
+        return len(self.lengths)
+
+    @property
+    def total_length(self) -> float:
+        return float(sum(self.lengths) + sum(self.dead_lengths))
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(n,) max |kappa| per segment, 1/m."""
+        return np.asarray(self.max_curvature)
+
+
 def set_segment_fields(arm, width: str, spatial: bool):
     """Check an arm dataclass's lengths, `width` field (thickness, diameter), max_curvature and
     dead_lengths, set each as a tuple per segment and its PCC kinematics; returns the four."""
@@ -67,7 +88,7 @@ def as_obstacles(obstacles) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class PlanarArm:
+class PlanarArm(SegmentSizes):
     """Segments of constant curvature with a thickness, bending in one plane.
 
     lengths: arc length of each segment (m); thickness: width of the band (m), one value or one
@@ -114,20 +135,7 @@ class PlanarArm:
         return cls(pcc.lengths, tuple(s.width + 2 * s.plate.margin for s in spec.segments), pcc.max_curvature,
                    pcc.dead_lengths)
 
-    # --- sizes -------------------------------------------------------------------------------
-
-    @property
-    def n_segments(self) -> int:
-        return len(self.lengths)
-
-    @property
-    def total_length(self) -> float:
-        return float(sum(self.lengths) + sum(self.dead_lengths))
-
-    @property
-    def bounds(self) -> np.ndarray:
-        """(n,) max |kappa| per segment, 1/m."""
-        return np.asarray(self.max_curvature)
+    # --- sizes: SegmentSizes ------------------------------------------------------------------
 
     def displacement_weights(self) -> np.ndarray:
         """(n,) m^2: no point of the band moves further than sum_i weight_i |d kappa_i| along a

@@ -28,7 +28,7 @@ import numpy as np
 
 from mjsoft.errors import UsageError
 from mjsoft.mechanics.kinematics import PCCArm, polar_curvature
-from mjsoft.planning.arm import set_segment_fields
+from mjsoft.planning.arm import SegmentSizes, set_segment_fields
 from mjsoft.planning.band import BOX_PAD, TOUCH, arc_point, band_coordinates
 
 
@@ -45,7 +45,7 @@ def as_spheres(spheres) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class SpatialArm:
+class SpatialArm(SegmentSizes):
     """lengths (m), diameter (m, one or per segment), max_curvature (1/m), dead_lengths (m)."""
 
     lengths: tuple[float, ...]
@@ -66,18 +66,6 @@ class SpatialArm:
         pcc = PCCArm.from_spec(spec)
         diameter = tuple(s.body.diameter if s.body is not None else s.width for s in spec.segments)
         return cls(pcc.lengths, diameter, pcc.max_curvature, pcc.dead_lengths)
-
-    @property
-    def n_segments(self) -> int:
-        return len(self.lengths)
-
-    @property
-    def total_length(self) -> float:
-        return float(sum(self.lengths) + sum(self.dead_lengths))
-
-    @property
-    def bounds(self) -> np.ndarray:
-        return np.asarray(self.max_curvature)
 
     def displacement_weights(self) -> np.ndarray:
         """(n,) m^2: no point of the tube moves further than sum_i w_i |d u_i| (see the module note)."""
