@@ -117,9 +117,10 @@ def test_a_table_changes_a_preset_with_units():
 def test_the_gauges_read_the_sides_of_an_arc():
     """Without gravity a pressurized segment is a circular arc: its sides at +-o are s (1 -+ kappa o)
     long, so the gauges' strains give its curvature back, kappa_g = (e_b - e_a) / ((2 + e_a + e_b) o).
-    On the plate chain (hinges turning theta per interval, the sides through the hinge planes) a
-    side's interval is d - x sin(theta) while the fitted arc through the plate centres has
-    kappa = 2 tan(theta / 2) / d: kappa_g = kappa cos^2(theta / 2)."""
+    On the plate chain (hinges turning theta per interval of length d) a side's fibre is what its
+    fixed tendon measures, d - x theta per interval, so kappa_g = theta / d, while the arc fitted
+    through the plate centres (the midpoints of the hinge polygon's edges) has
+    kappa = 2 tan(theta / 2) / d: kappa_g = kappa theta / (2 tan(theta / 2))."""
     spec = reference("80-65-50").replace(gravity=False)
     sim = ArmSim(spec)
     gauges = StrainGauges(sim, IDEAL, GaugeUnits.ideal(sim.n_actuators), np.random.default_rng(0))
@@ -133,7 +134,8 @@ def test_the_gauges_read_the_sides_of_an_arc():
     ea, eb = e[sim.actuator_index(0, 0)], e[sim.actuator_index(0, 1)]
     kappa = (eb - ea) / ((2 + ea + eb) * o)
     theta = shapes.curvature[0] * shapes.arc_length[0] / (spec.segments[0].plates - 1)
-    assert kappa == pytest.approx(shapes.curvature[0] * np.cos(theta / 2) ** 2, rel=3e-4)
+    assert kappa == pytest.approx(shapes.curvature[0] * theta / (2 * np.tan(theta / 2)), rel=1e-4)
+    assert kappa != pytest.approx(shapes.curvature[0], rel=3e-4)  # theta is large enough to tell
     assert (2 + ea + eb) / 2 * sim.tendon_rest_lengths()[0] == pytest.approx(shapes.arc_length[0], rel=2e-3)
     assert np.abs(e[2:]).max() < 1e-3 < 0.1 < abs(ea)  # the unpressurized segments stay nearly straight
 

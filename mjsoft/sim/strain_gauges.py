@@ -205,7 +205,7 @@ def strains_of_states(sim, states: np.ndarray, state_spec: int) -> tuple[np.ndar
         mujoco.mj_comPos(m, d)
         mujoco.mj_tendon(m, d)
         times[k] = d.time
-        out[k] = d.ten_length[ids]
+        out[k] = rest + d.ten_length[ids]  # the fixed tendons measure the change of length
     sim.refresh(force=True)  # the data now hold the last row; leave them consistent
     return times, side_strains(out, rest)
 
