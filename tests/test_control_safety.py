@@ -13,9 +13,12 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from mjsoft.control import CurvatureFeedback, Goal, LoadCalibration, Quasistatic, QuasistaticLoad, Readings
+from mjsoft.control.curvature_sensing import CalibrationProtocol, calibrate
+from mjsoft.control.gauge_feedback import GaugeCurvatureFeedback
 from mjsoft.control.safety import bound, safe_command
 from mjsoft.sim.arm_sim import ArmSim
 from mjsoft.sim.rollout import ratings, rollout
+from mjsoft.sim.strain_gauges import LIQUID_METAL
 
 SPEC = reference("80-65-50")
 NU, NSEG = 6, 3
@@ -53,13 +56,21 @@ def sim():
 
 
 @pytest.fixture(scope="module")
-def controllers(sim):
+def gauges():
+    """The strain-gauge controllers' calibration: a short sweep (its quality does not matter here)."""
+    return calibrate(SPEC, LIQUID_METAL, protocol=CalibrationProtocol(rest_time=0.5, ramp_time=1.0))
+
+
+@pytest.fixture(scope="module")
+def controllers(sim, gauges):
     load = GarbageLoad(np.array([1e9]))
     built = [CurvatureFeedback(SPEC, mode="pi"), CurvatureFeedback(SPEC, mode="on-off"), Quasistatic(SPEC),
              Quasistatic(SPEC, loop="pi"),
              QuasistaticLoad(SPEC, load_models=[load, load, None], calibration=LoadCalibration((0, 1, None), "t")),
              QuasistaticLoad(SPEC, load_models=[load, None, None], calibration=None, loop="pi"),
-             QuasistaticLoad(SPEC, load_models=[load, load, load], calibration=LoadCalibration((0,), "wrong size"))]
+             QuasistaticLoad(SPEC, load_models=[load, load, load], calibration=LoadCalibration((0,), "wrong size")),
+             GaugeCurvatureFeedback(SPEC, calibration=gauges, mode="pi"),
+             GaugeCurvatureFeedback(SPEC, calibration=gauges, mode="on-off", loop="pi")]
     for c in built:
         c.set_goal(Goal(curvature=(0.5, 0.5, 0.5)))
         c.reset(sim)
@@ -138,10 +149,19 @@ class FailingQuasistatic(Quasistatic):
         return corrupt(super().observe(sim))
 
 
-@pytest.mark.parametrize("controller", [FailingFeedback(SPEC, Goal(curvature=(1.0, 1.0, 1.0))),
-                                        FailingQuasistatic(SPEC, Goal(curvature=(9.0, -9.0, 9.0)), loop="pi")],
-                         ids=["curvature-pi", "quasistatic-pi"])
-def test_a_run_with_failing_sensors_never_trips_the_rollout_bounds(controller):
+class FailingGauges(GaugeCurvatureFeedback):
+    def observe(self, sim):
+        return corrupt(super().observe(sim))
+
+
+FAILING = {"curvature-pi": lambda gauges: FailingFeedback(SPEC, Goal(curvature=(1.0, 1.0, 1.0))),
+           "quasistatic-pi": lambda gauges: FailingQuasistatic(SPEC, Goal(curvature=(9.0, -9.0, 9.0)), loop="pi"),
+           "gauges-pi": lambda gauges: FailingGauges(SPEC, Goal(curvature=(1.0, -1.0, 1.0)), calibration=gauges)}
+
+
+@pytest.mark.parametrize("name", FAILING)
+def test_a_run_with_failing_sensors_never_trips_the_rollout_bounds(name, request):
+    controller = FAILING[name](request.getfixturevalue("gauges") if name.startswith("gauges") else None)
     sim = ArmSim(SPEC)
     rollout(sim, controller, 3.0)  # raises PolicyError on any command outside [0, rating]
     reasons = [r for _, status in controller.events for r in status]

@@ -34,7 +34,8 @@ def register(experiments) -> None:
                                            "of the base segment's strain gauges.",
                                epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--task", default="experiment1", help="dataset task (default experiment1: 001's, in air)")
-    p.add_argument("--dataset", type=Path, metavar="DIR", help="motion-capture dataset (default datasets/TASK-seedS-HASH)")
+    p.add_argument("--dataset", type=Path, metavar="DIR",
+                   help="motion-capture dataset (default datasets/TASK-seedS-HASH)")
     p.add_argument("--out", type=Path, metavar="DIR", help="run folder (default runs/classify-gauges-TASK-HASH)")
     p.add_argument("--gauge", default="liquid-metal", choices=("liquid-metal", "carbon-elastomer"),
                    help="the gauges (default liquid-metal, the reference)")

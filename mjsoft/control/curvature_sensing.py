@@ -16,7 +16,9 @@ The estimator (`CurvatureEstimator`) has two stages, both fitted by least square
        kappa_g = (e_b - e_a) / ((2 + e_a + e_b) o)
 
    whatever the segment's shortening; then a polynomial per segment in kappa_g (it absorbs what
-   the plate chain's sides differ from an arc's, up to 1.5 % on a 35 mm segment).
+   the plate chain differs from an arc: a side is the fibre its fixed tendon measures, so
+   kappa_g is the turning angle over the length, theta / d per interval, while the arc fitted
+   through the plate centres has 2 tan(theta / 2) / d).
 
 The calibration sweep (`calibration_sweep`): from rest, every segment's actuator 0 ramped to
 its rating and back, then actuator 1 the same (each ramp `ramp_time`), so every sensor sees its

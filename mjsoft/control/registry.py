@@ -188,7 +188,7 @@ def gauge_calibration(spec: ArmSpec, options: dict, path: str, cache: dict | Non
     """
     name = options.pop("gauge", "liquid-metal")
     changes = {k[6:]: options.pop(k) for k in list(options) if k.startswith("gauge.")}
-    gauge = StrainGaugeSpec.from_table(changes, preset(name) if isinstance(name, str) else name, f"{path}.gauge")
+    gauge = StrainGaugeSpec.from_table(changes, preset(name), f"{path}.gauge")
     units = options.pop("units", 0)
     if isinstance(units, bool) or not isinstance(units, int) or units < 0:
         raise SpecError(f"{path}.units: the seed of the physical sensors, an integer >= 0, got {units!r}")
@@ -214,8 +214,10 @@ def _gauges(mode: str):
 
     def build(spec, goal, setup):
         common, own = _split_options(setup.options)
-        calibration = gauge_calibration(spec, own, f"controllers.{name}", setup.cache)
-        params = from_table(params_cls, own, f"controllers.{name}")
+        gauges = {k: own.pop(k) for k in list(own)
+                  if k in ("gauge", "units") or k.startswith(("gauge.", "calibration."))}
+        params = from_table(params_cls, own, f"controllers.{name}")  # a bad option fails before the sweep
+        calibration = gauge_calibration(spec, gauges, f"controllers.{name}", setup.cache)
         return GaugeCurvatureFeedback(spec, goal, calibration=calibration, mode=mode, hardware=setup.hardware,
                                       seed=setup.seed, params=params, **common)
     return build
