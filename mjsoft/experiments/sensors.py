@@ -450,8 +450,10 @@ def sensors_table(result: dict) -> str:
 
 
 def plot_sensors(result: dict, path: str | Path) -> Path | None:
-    """One panel per swept parameter: the gauges' mean tip error (std bars) against the level, the
-    baseline's and baseline + target as lines, the reference and carbon-elastomer values marked."""
+    """One panel per swept parameter, against its level: what the gauges add to the motion-capture
+    baseline's mean end-effector error (paired states) and how far apart the two reached tips
+    are, with the 5 mm target and the reference and carbon-elastomer values marked. (The tip
+    error itself spreads over the states far more than the gauges change it.)"""
     if not result["sweep"]:
         return None
     import matplotlib
@@ -463,32 +465,34 @@ def plot_sensors(result: dict, path: str | Path) -> Path | None:
     cols = 2
     rows = math.ceil(len(names) / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(11, 4.2 * rows), squeeze=False)
+
+    def mm(values):
+        return np.array([np.nan if v is None else 1000 * v for v in values])
+
     for ax, name in zip(axes.ravel(), names):
         s = result["sweep"][name]
         levels = np.array(s["levels"], dtype=float)
-        mean = np.array([np.nan if r["gauges_tip"]["mean"] is None else 1000 * r["gauges_tip"]["mean"]
-                         for r in s["rows"]])
-        std = np.array([np.nan if r["gauges_tip"]["std"] is None else 1000 * r["gauges_tip"]["std"] for r in s["rows"]])
-        base = [r["baseline_tip"]["mean"] for r in s["rows"] if r["baseline_tip"]["mean"] is not None]
-        ax.errorbar(levels, mean, yerr=std, marker="o", capsize=3, label="strain gauges")
-        if base:
-            b = 1000 * base[0]
-            ax.axhline(b, color="k", lw=1, label="motion capture")
-            ax.axhline(b + 1000 * TARGET, color="k", lw=1, ls="--", label=f"motion capture + {1000 * TARGET:g} mm")
+        ax.plot(levels, mm([r["difference"] for r in s["rows"]]), marker="o",
+                label="gauges - motion capture, mean tip error")
+        ax.plot(levels, mm([r["tip_distance"]["mean"] for r in s["rows"]]), marker="s",
+                label="reached tips apart (mean)")
+        ax.axhline(1000 * TARGET, color="k", lw=1, ls="--", label=f"target {1000 * TARGET:g} mm")
+        ax.axhline(0.0, color="k", lw=0.5)
         ax.axvline(s["reference"], color="tab:green", ls=":", label="reference (liquid metal)")
         ax.axvline(s["carbon_elastomer"], color="tab:red", ls=":", label="carbon elastomer")
         nonzero = levels[levels > 0]
         if len(nonzero):
             ax.set_xscale("symlog", linthresh=float(nonzero.min()))
+        ax.set_xlim(left=0.0)
         ax.set_xlabel(f"{name} ({s['unit']})")
-        ax.set_ylabel("end-effector error (mm)")
+        ax.set_ylabel("mm")
         ax.set_title(f"{name}: the others at the reference")
         ax.legend(fontsize=7)
     for ax in axes.ravel()[len(names):]:
         ax.axis("off")
     settings = result["settings"]["sweep"]
-    fig.suptitle(f"sensor quality: {settings['arm']} in {settings['medium']}, {settings['states']} states "
-                 f"(mean +- std)")
+    fig.suptitle(f"sensor quality: {settings['arm']} in {settings['medium']}, {settings['states']} states, "
+                 f"paired with motion-capture feedback")
     fig.tight_layout()
     out = save_figure(fig, path, dpi=110)
     plt.close(fig)
