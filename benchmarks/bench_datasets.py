@@ -7,6 +7,7 @@
     python benchmarks/bench_datasets.py --settling      # step responses, settling from rest, ramp lag
     python benchmarks/bench_datasets.py --separability  # can the configurations be told apart?
     python benchmarks/bench_datasets.py --stability     # Euler's stability limit of the arms
+    python benchmarks/bench_datasets.py --gauge-separability RUN/dataset   # strain gauges against motion capture
 
 Target: Experiment 1 in 60 s or less on the 2-core development machine (issue 16; issue 5 asked
 for 120 s).
@@ -29,7 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from mjsoft.build.generator import arm_model_and_mjcf  # noqa: E402
-from mjsoft.datasets import build_dataset, load_task, make_jobs  # noqa: E402
+from mjsoft.datasets import build_dataset, load_task, make_jobs, read_npz  # noqa: E402
 from mjsoft.datasets.jobs import varied_spec  # noqa: E402
 from mjsoft.experiments.sweeps import NO_NOISE, SweepProtocol, ramp_tracking_error, run_sweep, step_response  # noqa: E402
 from mjsoft.logs import LogWriter  # noqa: E402
@@ -262,6 +263,32 @@ def separability(n: int = 30) -> None:
                   f"mean-curvature gaps / sweep spread " + ", ".join(f"{g:.1f}" for g in gaps))
 
 
+def gauge_separability(folder: Path) -> None:
+    """A gauge dataset (mjsoft experiment gauges' RUN/dataset): the same linear discriminant, fitted on
+    the train split and scored on the validation split, on (u, kappa) curves with kappa from the
+    strain gauges and with the motion capture's (kappa_mocap) and the simulator's (kappa_true)."""
+    train, validation = read_npz(folder / "train.npz"), read_npz(folder / "validation.npz")
+    print(f"{folder}: linear discriminant, train -> validation ({len(train['u'])} -> {len(validation['u'])} sweeps)")
+    for source in ("kappa", "kappa_mocap", "kappa_true"):
+        def curves(a):
+            return np.concatenate([a["u"] / 6894.757, a[source]], axis=1)
+        accuracy = _lda_fit_score(curves(train), train["configuration"], curves(validation), validation["configuration"])
+        print(f"  {source if source != 'kappa' else 'kappa (gauges)':14s}: accuracy {accuracy:.3f}")
+
+
+def _lda_fit_score(x, y, xv, yv, components=10, reg=1e-3) -> float:
+    classes = np.unique(y)
+    mu = x.mean(0)
+    _, _, vt = np.linalg.svd(x - mu, full_matrices=False)
+    p = vt[:components]
+    z, zv = (x - mu) @ p.T, (xv - mu) @ p.T
+    means = np.array([z[y == c].mean(0) for c in classes])
+    w = sum(np.cov((z[y == c] - means[k]).T) for k, c in enumerate(classes)) / len(classes) + reg * np.eye(components)
+    wi = np.linalg.inv(w)
+    d = np.stack([np.einsum("ij,jk,ik->i", zv - m, wi, zv - m) for m in means], axis=1)
+    return float(np.mean(classes[np.argmin(d, axis=1)] == yv))
+
+
 def _lda_loo(x, y, components=10, reg=1e-3) -> float:
     hits = 0
     for i in range(len(y)):
@@ -285,6 +312,8 @@ def main() -> None:
     p.add_argument("--backend", default="local", choices=("local", "ray"))
     p.add_argument("--settling", action="store_true")
     p.add_argument("--separability", action="store_true")
+    p.add_argument("--gauge-separability", type=Path, metavar="DIR",
+                   help="a gauge dataset (RUN/dataset of mjsoft experiment gauges): gauges against motion capture")
     p.add_argument("--breakdown", action="store_true", help="only where one sweep's time goes")
     p.add_argument("--stability", action="store_true", help="Euler's stability limit of the arms")
     p.add_argument("--without-recorder", action="store_true",
@@ -299,7 +328,9 @@ def main() -> None:
         settling()
     if args.separability:
         separability()
-    if not (args.settling or args.separability or args.stability):
+    if args.gauge_separability:
+        gauge_separability(args.gauge_separability)
+    if not (args.settling or args.separability or args.stability or args.gauge_separability):
         build(args.limit, args.workers, args.backend, args.without_recorder)
 
 
