@@ -1,11 +1,12 @@
 """The display channels recomputed from the state stream, at every recorded step.
 
 A log records the display channels (pressures, segment shapes, base wrench, tip pose) at the
-display rate only. This re-simulates the run (mjsoft.logs.resim: the model rebuilt from
-spec.toml, restarted from the keyframe before the window, driven by the logged controls) and at
-every recorded step reads what ArmSim reads, after the mj_forward that ArmSim.refresh runs. The
-solver starts from the run's own warm start, so each row's readings are those the run itself
-would have logged at that instant: the logged frames are among them, equal.
+display rate only. This re-simulates the run (mjsoft.logs.resim: the log's model, from its
+model.mjb or rebuilt from spec.toml, restarted from the keyframe before the window, driven by
+the logged controls) and at every recorded step reads what ArmSim reads, after the mj_forward
+that ArmSim.refresh runs. The solver starts from the run's own warm start, so each row's
+readings are those the run itself would have logged at that instant: the logged frames are
+among them, equal.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from mjsoft.logs.reader import LogReader, read_spec
+from mjsoft.logs.reader import LogReader, read_model, read_spec
 from mjsoft.logs.resim import Replay
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
 from mjsoft.sim.wrench import mount_wrench
@@ -25,10 +26,10 @@ DERIVED = ("/actuators/command", "/actuators/pressure", "/actuators/length", "/s
 def derive(reader: LogReader, start: float | None = None, end: float | None = None) -> dict[str, dict[str, np.ndarray]]:
     """{topic: {field: array}} with the fields of LogReader.arrays(topic), one row per recorded step."""
     spec = read_spec(reader)
-    sim = ArmSim(spec)
+    sim = ArmSim(spec, read_model(reader))
     m, d = sim.model, sim.data
     replay = Replay(reader, model=m, data=d)
-    columns: dict[str, list] = {name: [] for name in ("time", "sites", "mats", "weld", "base_mat", "base_pos",
+    columns: dict[str, list] = {name: [] for name in ("time", "sites", "mats", "mount", "base_mat", "base_pos",
                                                       "length", "tip", "tip_quat", "ctrl", "act")}
     quat = np.empty(4)
     for _ in replay.rows(start, end):
@@ -36,20 +37,20 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
         position, rotation = sim.tip_pose()
         mujoco.mju_mat2Quat(quat, rotation.reshape(9))
         for name, value in (("time", d.time), ("sites", d.site_xpos[sim.marker_sites]),
-                            ("mats", d.site_xmat[sim.first_marker_sites]), ("weld", sim.weld_generalized_force()),
+                            ("mats", d.site_xmat[sim.first_marker_sites]), ("mount", sim.mount_generalized_force()),
                             ("base_mat", d.xmat[sim.base_body]), ("base_pos", d.xpos[sim.base_body]),
                             ("length", sim.tendon_lengths()), ("tip", position), ("tip_quat", quat),
                             ("ctrl", d.ctrl), ("act", d.act)):
             columns[name].append(np.array(value))
     n = len(columns["time"])
-    shapes_of = {"sites": (len(sim.marker_sites), 3), "mats": (len(sim.first_marker_sites), 9), "weld": (6,),
-                 "base_mat": (9,), "base_pos": (3,), "length": (m.nu,), "tip": (3,), "tip_quat": (4,),
+    shapes_of = {"sites": (len(sim.marker_sites), 3), "mats": (len(sim.first_marker_sites), 9), "mount": (6,),
+                 "base_mat": (9,), "base_pos": (3,), "length": (len(sim.tendon_ids),), "tip": (3,), "tip_quat": (4,),
                  "ctrl": (m.nu,), "act": (m.na,)}
     c = {name: (np.array(values, dtype=float).reshape((n,) + shapes_of.get(name, ())))
          for name, values in columns.items()}
     time = c["time"]
     shapes = shapes_from_sites(spec, c["sites"], c["mats"])
-    force, torque = mount_wrench(c["weld"], c["base_mat"], c["base_pos"], sim.mount)
+    force, torque = mount_wrench(c["mount"], c["base_mat"], c["base_pos"], sim.mount)
     tip, tip_quat = c["tip"], c["tip_quat"]
     out = {
         "/actuators/command": {"time": time, "pressure": c["ctrl"]},

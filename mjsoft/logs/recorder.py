@@ -50,7 +50,6 @@ from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 
-from mjsoft.build.names import actuator_name
 from mjsoft.logs import messages as msg
 from mjsoft.logs import wire
 from mjsoft.logs.frames import FrameRecords
@@ -58,7 +57,7 @@ from mjsoft.logs.gather import MjDataGather
 from mjsoft.logs.scene import ActuatorLinesTemplate, TransformsTemplate, arm_scene, arm_scene_template
 from mjsoft.logs.writer import LogWriter
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
-from mjsoft.sim.wrench import less_mount_inertia, mount_wrench, weld_acts_alone, weld_constraint_force
+from mjsoft.sim.wrench import less_mount_inertia, mount_wrench
 from mjsoft.spec.arm import spec_hash
 
 S = mujoco.mjtState
@@ -263,6 +262,9 @@ class Recorder:
         self._warned = False
 
         self._lines = ActuatorLinesTemplate(m, sim.spec)
+        # The arm's pressures among every activation (a task's gripper actuator has one too).
+        self._arm_act = np.array([m.actuator_actadr[sim.actuator_index(i, k)] for i, seg in enumerate(sim.spec.segments)
+                                  for k in range(seg.n_actuators)], dtype=np.intp)
         n_markers = len(sim.marker_sites)
         self._site_ids = np.concatenate([sim.marker_sites, self._lines.site_ids, [sim.tip_site]]).astype(np.intp)
         self._mat_ids = np.concatenate([sim.first_marker_sites, [sim.tip_site]]).astype(np.intp)
@@ -275,7 +277,8 @@ class Recorder:
         # preallocated buffer; time and controls come from the state row the frame describes.
         self._gather = MjDataGather(sim.data, [
             ("length", "ten_length", sim.tendon_ids), ("sites", "site_xpos", self._site_ids),
-            ("mats", "site_xmat", self._mat_ids), ("weld", "qfrc_constraint", self._dofs),
+            ("mats", "site_xmat", self._mat_ids), ("spring", "qfrc_spring", self._dofs),
+            ("damper", "qfrc_damper", self._dofs),
             ("qacc", "qacc", self._dofs), ("base_mat", "xmat", np.array([self._base])),
             ("body_pos", "xpos", np.arange(1, m.nbody)), ("body_quat", "xquat", np.arange(1, m.nbody))])
         shapes = {"time": (), "ctrl": (nu,), "act": (nu,), **self._gather.shapes}
@@ -293,7 +296,8 @@ class Recorder:
         self._templates = {
             "/actuators/command": _vector_template(msg.Pressures, "pressure", nu),
             "/actuators/pressure": _vector_template(msg.Pressures, "pressure", nu),
-            "/actuators/length": _vector_template(msg.TendonLengths, "length", nu),
+            # the arm's actuators (a task's gripper actuator has no tendon)
+            "/actuators/length": _vector_template(msg.TendonLengths, "length", len(sim.tendon_ids)),
             "/segments": _segments_template(nseg),
             "/base/wrench": _wrench_template(),
             "/tip/pose": _pose_template(),
@@ -313,8 +317,8 @@ class Recorder:
             "integrator": mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower(),
             "display_rate": self.display_rate, "every": "" if every is None else every,
             "model_sha256": self._digest,
-            "actuators": json.dumps([actuator_name(i, k) for i, seg in enumerate(sim.spec.segments)
-                                     for k in range(seg.n_actuators)]),
+            "actuators": json.dumps([mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"actuator{i}"
+                                     for i in range(m.nu)]),
             "bodies": json.dumps(self._transforms.names),
         })
         self._wall = [None]  # perf_counter at the first record
@@ -409,10 +413,6 @@ class Recorder:
         row[0] = stamp
         row[fields["ctrl"][0]], row[fields["act"][0]] = command, pressure
         self._gather(row[self._gathered])
-        if not weld_acts_alone(self._model, d):
-            # Other constraints act too (contacts): the gather took all of qfrc_constraint, the
-            # frame needs the weld's own rows of J^T f.
-            row[fields["weld"][0]] = weld_constraint_force(self._model, d, self.sim.weld, self.sim.base_dofs)
         self._n_frames += 1
         if self._n_frames == FRAME_BATCH:
             self._flush_frames()
@@ -547,7 +547,8 @@ class Recorder:
             rows = self._frame_buffer[:n]
             self._write_frames(*(rows[:, sl].reshape((n,) + shape) for sl, shape in self._fields.values()))
 
-    def _write_frames(self, time, ctrl, act, length, sites, mats, weld, qacc, base_mat, body_pos, body_quat) -> None:
+    def _write_frames(self, time, ctrl, act, length, sites, mats, spring, damper, qacc, base_mat, body_pos,
+                      body_quat) -> None:
         w, spec = self.writer, self.sim.spec
         stamps = np.round(time * 1e9).astype(np.int64)
         if not self._scene_written:
@@ -556,7 +557,7 @@ class Recorder:
         a, b = self._split
         with np.errstate(all="ignore"):  # a diverged run still logs (NaN) up to where it failed
             shapes = shapes_from_sites(spec, sites[:, :a], mats[:, :-1])
-            generalized = less_mount_inertia(weld, self._armature, qacc)
+            generalized = less_mount_inertia(spring + damper, self._armature, qacc)
             force, torque = mount_wrench(generalized, base_mat[:, 0], body_pos[:, self._base - 1], self._mount)
         tip_quat = np.empty((len(time), 4))
         for i, mat in enumerate(mats[:, -1]):
@@ -565,12 +566,12 @@ class Recorder:
         values = {
             "/actuators/command": (t, ctrl),
             "/actuators/pressure": (t, act),
-            "/actuators/length": (t, length),
+            "/actuators/length": (t, self.sim.rest_lengths + length),
             "/segments": (t, shapes.curvature, shapes.arc_length, shapes.bending_plane),
             "/base/wrench": (t, force, torque),
             "/tip/pose": (sites[:, -1], tip_quat),
             "/tf": (self._transforms.values(body_pos, body_quat),),
-            "/scene/actuators": (self._lines.values(sites[:, a:b], act),),
+            "/scene/actuators": (self._lines.values(sites[:, a:b], act[:, self._arm_act]),),
         }
         w.write_records(*self._frame_records.encode(np.hstack([v for topic in DISPLAY_TOPICS for v in values[topic]]),
                                                     stamps))

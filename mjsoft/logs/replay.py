@@ -1,8 +1,9 @@
 """Re-simulate a log and measure how far the result is from what was logged.
 
 The model is rebuilt from the log's spec.toml (the exact SI values; model.xml rounds to six
-digits), the simulation is restarted from each keyframe (the exact mjSTATE_INTEGRATION state,
-solver warm start included) and driven with the logged controls (mjsoft.logs.resim). The state
+digits), or loaded from its model.mjb where the run was a task scene (mjsoft.envs); the
+simulation is restarted from each keyframe (the exact mjSTATE_INTEGRATION state, solver warm
+start included) and driven with the logged controls (mjsoft.logs.resim). The state
 re-simulated up to each keyframe that steps lead to (the periodic ones and the last row's) is
 compared with the keyframe, and with every row's state where the log keeps it (format 2, or
 states="every_step"). On the same build and platform every state comes out bit for bit equal,
@@ -59,7 +60,7 @@ def check(path, *, method: str = "auto", progress=None) -> CheckResult:
     if not inputs.rows:
         raise LogError(f"{reader.path}: no recorded steps to re-simulate")
     if replay.model_identical is False:
-        notes.append("the model rebuilt from spec.toml differs from the one that ran (its MJB digest differs): "
+        notes.append("the model rebuilt from the log differs from the one that ran (its MJB digest differs): "
                      "the run changed the model after building it, or another MuJoCo built it")
     start, cpu = time.perf_counter(), time.process_time()
     result = replay.simulate(method, progress)

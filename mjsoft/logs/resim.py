@@ -21,8 +21,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
-from mjsoft.build.generator import arm_model
-from mjsoft.logs.reader import Inputs, Keyframe, LogError, LogReader, States, read_spec
+from mjsoft.logs.reader import Inputs, Keyframe, LogError, LogReader, States, read_model
 from mjsoft.logs.recorder import model_digest
 
 S = mujoco.mjtState
@@ -52,21 +51,22 @@ class Resimulated:
 
 class Replay:
     """One log's run, re-simulated on demand. `model`/`data` may be given (an ArmSim's, to read
-    with its readings); by default the model is rebuilt from the log's spec.toml."""
+    with its readings); by default the log's own (mjsoft.logs.reader.read_model: its model.mjb, or
+    rebuilt from spec.toml)."""
 
     def __init__(self, reader: LogReader, *, inputs: Inputs | None = None, model: mujoco.MjModel | None = None,
                  data: mujoco.MjData | None = None):
         self.reader = reader
         self.inputs = inputs if inputs is not None else reader.inputs()
         info = reader.recorder()
-        self.model = model if model is not None else arm_model(read_spec(reader))
+        self.model = model if model is not None else read_model(reader)
         self.data = data if data is not None else mujoco.MjData(self.model)
         m = self.model
         logged_digest = info.get("model_sha256")
         self.model_identical = None if not logged_digest else model_digest(m) == logged_digest
         for key, value in (("nq", m.nq), ("nv", m.nv), ("na", m.na), ("nu", m.nu)):
             if int(info[key]) != value:
-                raise LogError(f"{reader.path}: the model rebuilt from spec.toml has {key} = {value}, "
+                raise LogError(f"{reader.path}: the model rebuilt from the log has {key} = {value}, "
                                f"the log {info[key]}")
         self.n_state = mujoco.mj_stateSize(m, self.inputs.state_spec)
         if self.n_state != int(info["state_size"]) or (mujoco.mj_stateSize(m, self.inputs.control_spec)
