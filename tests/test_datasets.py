@@ -101,9 +101,10 @@ def test_a_shipped_task_is_built_by_name_from_any_folder_saying_what_it_will_wri
     assert main(["dataset", "smoke", "--out", "ds", "--limit", "1", "--no-progress"]) == 0
     manifest = json.loads((tmp_cwd / "ds" / "manifest.json").read_text())
     assert manifest["task"]["name"] == "smoke" and manifest["counts"]["train"]["sweeps"] == 3
-    said = re.search(r"^6 sweeps to simulate: 6 logs, about ([\d.]+) MB", capsys.readouterr().err, re.M)
+    said = re.search(r"^6 sweeps to simulate: 6 logs, about ([\d.]+) (kB|MB)", capsys.readouterr().err, re.M)
     written = sum(p.stat().st_size for p in (tmp_cwd / "ds" / "logs").rglob("*.mcap"))
-    assert said and float(said.group(1)) * 1e6 == pytest.approx(written, rel=0.25)
+    # The probe sweeps run the task's own ramp, samples and noise, compressed as the build's logs.
+    assert said and float(said.group(1)) * {"kB": 1e3, "MB": 1e6}[said.group(2)] == pytest.approx(written, rel=0.1)
 
 
 # --- seeds, determinism, backends ----------------------------------------------------------------------

@@ -30,7 +30,7 @@ from mjsoft.datasets.jobs import TMP_DIR, JobResult, SweepJob, job_done, load_jo
 from mjsoft.datasets.stitching import stitch_plan
 from mjsoft.datasets.task import SPLITS, DatasetTask
 from mjsoft.errors import UsageError
-from mjsoft.experiments.log_budget import LogBudget, budget, measure_log_rate
+from mjsoft.experiments.log_budget import LogBudget, budget, measure_sweep_log_rate
 from mjsoft.experiments.sweeps import sample_steps
 from mjsoft.files import write_json
 from mjsoft.logs.writer import versions
@@ -130,15 +130,17 @@ def make_jobs(task: DatasetTask, seed: int, limit: int | None = None) -> list[Sw
 
 
 def planned_logs(task: DatasetTask, jobs: list[SweepJob]) -> LogBudget:
-    """One log per sweep, and about how many bytes (each configuration's log size measured by a
-    probe run of its nominal arm: mjsoft.experiments.log_budget)."""
+    """One log per sweep, and about how many bytes (each configuration's and swept segments' log
+    size measured by two short probe sweeps of its nominal arm: mjsoft.experiments.log_budget)."""
     rates, logs = {}, []
     for job in jobs:
-        if job.configuration not in rates:
-            rates[job.configuration] = measure_log_rate(job.spec, display_rate=job.display_rate,
-                                                        compression=job.compression)
+        key = (job.configuration, job.segments)
+        if key not in rates:
+            rates[key] = measure_sweep_log_rate(job.spec, job.segments, job.protocol, job.noise,
+                                                display_rate=job.display_rate, compression=job.compression,
+                                                config=job.config())
         rating = job.spec.segments[job.segments[0]].actuator.pressure_rating
-        logs.append((rates[job.configuration], job.protocol.ramp(rating).duration))
+        logs.append((rates[key], job.protocol.ramp(rating).duration))
     return budget(logs)
 
 

@@ -8,7 +8,10 @@ two sizes. The probes integrate with Euler at the arm's time step: the rows a lo
 second do not depend on the integrator, and an arm whose own integrator diverges (which the run
 will report sweep by sweep) still gets an estimate. Without compression a log's size does not
 depend on what the arm does, so the estimate is close (tests check 25 %); with lz4 or zstd a
-still arm compresses better than a moving one, and it is rougher.
+still arm compresses better than a moving one, and a held probe is rougher. A sweep's log is
+probed by two short sweeps of its own protocol (`measure_sweep_log_rate`): the same ramp of the
+same actuators, its samples and their noise (/sweep/*, which compresses little), so that its
+estimate stays close with compression too.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from mjsoft.build.generator import arm_mjcf
+from mjsoft.experiments.sweeps import SensorNoise, SweepProtocol, run_sweep
 from mjsoft.logs import DISPLAY_RATE, LogWriter, Recorder
 from mjsoft.sim.arm_sim import ArmSim, SimulationUnstable
 from mjsoft.sim.rollout import Hold, rollout
@@ -51,22 +55,51 @@ def measure_log_rate(spec: ArmSpec, every: int | None = None, display_rate: floa
         return None
 
 
+def measure_sweep_log_rate(spec: ArmSpec, segments, protocol: SweepProtocol, noise: SensorNoise, *,
+                           display_rate: float = DISPLAY_RATE, compression: str = "none",
+                           config: dict | None = None) -> LogRate | None:
+    """The log size of sweeps of `spec` (mjsoft.experiments.sweeps.run_sweep with a writer): two
+    short sweeps of `protocol`'s ramp, with its samples and `noise`; None if even they diverge."""
+    spec = spec.replace(simulation=dataclasses.replace(spec.simulation, integrator="euler"))
+    # The samples need a step each: the shorter probe is long enough for them.
+    shortest = max(PROBES[0], 1.5 * protocol.samples * spec.simulation.timestep)
+    probes = (shortest, shortest + PROBES[1] - PROBES[0])
+
+    def run(sim, writer, seconds):
+        probe = dataclasses.replace(protocol, rest_time=0.0, hold_time=0.0, down=False, ramp_time=seconds)
+        run_sweep(spec, segments, probe, noise, 0, writer=writer, display_rate=display_rate, model=sim.model)
+
+    try:
+        return _probe_runs(spec, probes, compression, run, config)
+    except SimulationUnstable:
+        return None
+
+
 def _probe(spec: ArmSpec, every: int | None, display_rate: float, compression: str) -> LogRate:
+    def run(sim, writer, seconds):
+        recorder = Recorder(sim, writer, every=every, display_rate=display_rate)
+        rollout(sim, Hold(0.5 * sim.pressure_ratings()), seconds, recorder=recorder)
+
+    return _probe_runs(spec, PROBES, compression, run)
+
+
+def _probe_runs(spec: ArmSpec, probes: tuple[float, float], compression: str, run, config: dict | None = None
+                ) -> LogRate:
+    """Log run(sim, writer, seconds) for both probe lengths; the rate from the two sizes."""
     sizes = []
     with tempfile.TemporaryDirectory(prefix="mjsoft-log-probe-") as tmp:
-        for k, seconds in enumerate(PROBES):
+        for k, seconds in enumerate(probes):
             sim = ArmSim(spec)
             writer = LogWriter(Path(tmp) / f"probe{k}.mcap", spec=spec, mjcf=arm_mjcf(spec), command="probe",
-                               compression=compression)
+                               config=config, compression=compression)
             try:
-                recorder = Recorder(sim, writer, every=every, display_rate=display_rate)
-                rollout(sim, Hold(0.5 * sim.pressure_ratings()), seconds, recorder=recorder)
+                run(sim, writer, seconds)
             except BaseException:
                 writer.abandon()
                 raise
             sizes.append(writer.close().stat().st_size)
-    per_second = max(0.0, (sizes[1] - sizes[0]) / (PROBES[1] - PROBES[0]))
-    return LogRate(fixed=max(0.0, sizes[0] - per_second * PROBES[0]), per_second=per_second)
+    per_second = max(0.0, (sizes[1] - sizes[0]) / (probes[1] - probes[0]))
+    return LogRate(fixed=max(0.0, sizes[0] - per_second * probes[0]), per_second=per_second)
 
 
 @dataclass(frozen=True)
