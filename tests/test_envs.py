@@ -13,7 +13,8 @@ from mjsoft.envs.base import ActionError, environment
 from mjsoft.envs.episodes import run_episodes, summary
 from mjsoft.envs.tip_control import SpatialModel, chamber_pressures
 from mjsoft.errors import MjsoftError
-from mjsoft.logs import LogReader
+from mjsoft.logs import DISPLAY_RATE, LogReader
+from mjsoft.logs.reader import MODEL_MJB, MODEL_MJB_ZST
 from mjsoft.logs.replay import check
 from mjsoft.mechanics.chambers import ChamberStatics
 from mjsoft.spec.reference import load_arm
@@ -155,6 +156,11 @@ def test_pick_place_log_replays_with_object_and_gripper(tmp_path):
     reader = LogReader(result.log)
     outcome = check(reader)
     assert outcome.largest == 0.0 and outcome.model_identical
+    # the scene's MJB is attached compressed; display frames on the recorder's grid, not one per
+    # control step (each env.step is a rollout of its own)
+    assert reader.attachment(MODEL_MJB_ZST) and reader.attachment(MODEL_MJB, missing_ok=True) is None
+    frames = [t for _, t, _ in reader.messages(["/tf"])]
+    assert len(frames) <= task.time_limit * DISPLAY_RATE + 2
     # the scene drawn from the model holds the object, the gripper and the cup
     scene = next(msg for topic, _, msg in reader.messages(["/scene/arm"]))
     frames = {e.frame_id for e in scene.entities}

@@ -375,3 +375,33 @@ def test_compressed_logs_read_the_same(tmp_path, compression):
         assert a.keys() == b.keys()
         for key in a:
             np.testing.assert_array_equal(a[key], b[key])
+
+
+class _Attachments:
+    """A log's attachments by name, as LogReader.attachment gives them."""
+
+    path = "log.mcap"
+
+    def __init__(self, **named):
+        self.named = {name.replace("_", "."): data for name, data in named.items()}
+
+    def attachment(self, name, missing_ok=False):
+        return self.named.get(name)
+
+
+def test_a_task_scenes_model_reads_back_compressed_or_as_earlier_logs_attached_it():
+    import zstandard
+
+    from mjsoft.logs.reader import LogError, model_binary
+
+    model = ArmSim(load_arm("80-65-50")).model
+    mjb = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, mjb)
+    raw = mjb.tobytes()
+    packed = zstandard.ZstdCompressor(level=3).compress(raw)
+    assert len(packed) < len(raw) / 4
+    assert model_binary(_Attachments(model_mjb_zst=packed)) == raw
+    assert model_binary(_Attachments(model_mjb=raw)) == raw
+    assert model_binary(_Attachments()) is None
+    with pytest.raises(LogError, match=r"log.mcap: its model.mjb.zst does not decompress"):
+        model_binary(_Attachments(model_mjb_zst=raw[:100]))

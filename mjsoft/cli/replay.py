@@ -135,6 +135,7 @@ def show_info(reader: LogReader) -> None:
 
 
 def run_check(reader: LogReader, tolerance: float) -> int:
+    from mjsoft.logs.reader import model_binary
     from mjsoft.logs.replay import check
 
     result = check(reader)
@@ -142,13 +143,14 @@ def run_check(reader: LogReader, tolerance: float) -> int:
         if line != reader.problem:  # already said when the log was opened
             note(f"note: {line}")
     rate = result.steps / result.wall if result.wall > 0 else float("inf")
-    line = (f"re-simulated {result.steps} steps ({result.rows} recorded rows) from spec.toml and "
+    source = "its model.mjb" if model_binary(reader) is not None else "spec.toml"
+    line = (f"re-simulated {result.steps} steps ({result.rows} recorded rows) from {source} and "
             f"{result.keyframes} keyframe(s) in {result.wall:.3f} s ({rate:,.0f} steps/s, {result.method})")
     if result.run_wall:
         line += f"; the logged run took {result.run_wall:.3f} s ({result.steps / result.run_wall:,.0f} steps/s)"
     say(line)
     if result.model_identical is not None:
-        say("model rebuilt from spec.toml: " + ("identical to the one that ran (same MJB digest)"
+        say(f"model from {source}: " + ("identical to the one that ran (same MJB digest)"
                                                  if result.model_identical else "DIFFERS from the one that ran"))
     dev = result.max_deviation
     parts = ", ".join(f"{k} {v:.3g}" for k, v in dev.items())

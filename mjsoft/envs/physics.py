@@ -36,6 +36,19 @@ class _TaskCommand(Policy):
         return self._ctrl
 
 
+class _EpisodeRecording:
+    """The episode's recorder as one rollout sees it: an episode is one rollout per control step,
+    and the loop forces a display frame at the end of each rollout (the final instant of a run);
+    here that would be a frame every control step, so frames stay on the recorder's own grid
+    (the episode's last instant is the log's end keyframe either way)."""
+
+    def __init__(self, recorder):
+        self._record = recorder.record
+
+    def record(self, force: bool = False) -> None:
+        self._record()
+
+
 class ArmPhysics(mujoco.Physics):
     """dm_control Physics over an ArmSim whose model holds a task scene (mjsoft.envs.arena)."""
 
@@ -76,7 +89,8 @@ class ArmPhysics(mujoco.Physics):
     def step(self, nstep: int = 1) -> None:
         """Advance `nstep` physics steps holding the current controls, through mjsoft.sim.rollout."""
         self._command.period = nstep * self.arm.model.opt.timestep
-        rollout(self.arm, self._command, steps=nstep, recorder=self.recorder)
+        recorder = None if self.recorder is None else _EpisodeRecording(self.recorder)
+        rollout(self.arm, self._command, steps=nstep, recorder=recorder)
 
     def after_reset(self) -> None:
         super().after_reset()

@@ -590,14 +590,29 @@ def read_spec(reader: LogReader):
         raise LogError(f"{reader.path}: its spec.toml does not load ({exc})") from None
 
 
+def model_binary(reader: LogReader) -> bytes | None:
+    """The MJB of the model a log was recorded with, where it carries one (a task scene,
+    mjsoft.envs): its model.mjb.zst attachment decompressed, or model.mjb as logs before the
+    compressed attachment have it; None for a bare arm (rebuilt from spec.toml)."""
+    packed = reader.attachment(MODEL_MJB_ZST, missing_ok=True)
+    if packed is None:
+        return reader.attachment(MODEL_MJB, missing_ok=True)
+    import zstandard
+
+    try:
+        return zstandard.ZstdDecompressor().decompress(packed)
+    except zstandard.ZstdError as exc:
+        raise LogError(f"{reader.path}: its {MODEL_MJB_ZST} does not decompress ({exc})") from None
+
+
 def read_model(reader: LogReader):
-    """The MjModel a log was recorded with: its model.mjb attachment, exact, where the run was a
+    """The MjModel a log was recorded with: its MJB (model_binary), exact, where the run was a
     task scene (an arm with objects attached, mjsoft.envs); otherwise rebuilt from spec.toml."""
     import mujoco
 
     from mjsoft.build.generator import arm_model
 
-    mjb = reader.attachment(MODEL_MJB, missing_ok=True)
+    mjb = model_binary(reader)
     if mjb is None:
         return arm_model(read_spec(reader))
     try:
@@ -607,6 +622,7 @@ def read_model(reader: LogReader):
 
 
 MODEL_MJB = "model.mjb"
+MODEL_MJB_ZST = "model.mjb.zst"  # zstd: a task scene's MJB is ~1.3 MB, 62 kB compressed
 
-__all__ = ["ChannelInfo", "Inputs", "Keyframe", "LogError", "LogReader", "MODEL_MJB", "States", "read_model",
-           "read_spec"]
+__all__ = ["ChannelInfo", "Inputs", "Keyframe", "LogError", "LogReader", "MODEL_MJB", "MODEL_MJB_ZST", "States",
+           "model_binary", "read_model", "read_spec"]

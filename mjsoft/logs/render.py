@@ -24,7 +24,7 @@ import numpy as np
 from mjsoft.build.generator import arm_mjspec
 from mjsoft.errors import MissingDependency, UsageError
 from mjsoft.files import atomic_output
-from mjsoft.logs.reader import MODEL_MJB, LogError, LogReader, read_model, read_spec
+from mjsoft.logs.reader import LogError, LogReader, model_binary, read_model, read_spec
 from mjsoft.spec.units import PSI
 
 INSTALL_GL = ("no OpenGL backend for offscreen rendering ({why}); install EGL "
@@ -142,7 +142,7 @@ def render_video(log: str | Path | LogReader, out: str | Path, *, speed: float =
 
     backend, context = open_gl_context(view.width, view.height)
     try:
-        if reader.attachment(MODEL_MJB, missing_ok=True) is not None:  # a task scene: as it ran
+        if model_binary(reader) is not None:  # a task scene: as it ran
             model = read_model(reader)
             model.vis.global_.offwidth = max(view.width, model.vis.global_.offwidth)
             model.vis.global_.offheight = max(view.height, model.vis.global_.offheight)

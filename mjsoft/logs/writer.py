@@ -21,6 +21,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import zstandard
 from mcap.well_known import MessageEncoding
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
@@ -85,7 +86,8 @@ class LogWriter:
     """Write one run to MCAP. Use as a context manager, or call close().
 
     `model`: give the compiled model where it is not the spec's bare arm (a task scene with a
-    gripper and objects); it is attached as model.mjb so that replay re-simulates that model.
+    gripper and objects); it is attached as model.mjb.zst (the MJB, zstd-compressed) so that
+    replay re-simulates that model (mjsoft.logs.reader.read_model).
     """
 
     def __init__(self, path: str | Path, *, spec: ArmSpec, mjcf: str, command: str,
@@ -129,9 +131,11 @@ class LogWriter:
         if model is not None:
             # A model that is more than the spec's arm (a task scene): its exact binary, which
             # re-simulation loads instead of rebuilding the arm (mjsoft.logs.reader.read_model).
+            # zstd-compressed: mostly zeros and repeats, 1.3 MB of a reach scene's MJB is 62 kB.
             buffer = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
             mujoco.mj_saveModel(model, None, buffer)
-            self._writer.add_attachment(stamp, 0, "model.mjb", "application/octet-stream", buffer.tobytes())
+            self._writer.add_attachment(stamp, 0, "model.mjb.zst", "application/zstd",
+                                        zstandard.ZstdCompressor(level=3).compress(buffer.tobytes()))
 
     def channel(self, topic: str, message_class) -> int:
         """Register a topic for a protobuf message class (once); returns its channel id."""
