@@ -239,6 +239,15 @@ class ArmSim:
         self.refresh()
         return self.rest_lengths + self.data.ten_length[self.tendon_ids]
 
+    def actuator_tendon(self, index: int) -> int:
+        """MuJoCo tendon id of the pressure tendon that model actuator `index` drives."""
+        segment, actuator = self.actuator_of(index)
+        return self._tendons[segment][actuator]
+
+    def tendon_rest_lengths(self) -> np.ndarray:
+        """Length of every actuator in the straight reference pose (its segment's length), model order."""
+        return self.rest_lengths.copy()
+
     def plate_positions(self, segment: int, frame: str = "world") -> np.ndarray:
         """(plates, 3) plate centres, in world or in the segment's first-plate frame."""
         self.refresh()
