@@ -101,9 +101,10 @@ def test_a_shipped_task_is_built_by_name_from_any_folder_saying_what_it_will_wri
     assert main(["dataset", "smoke", "--out", "ds", "--limit", "1", "--no-progress"]) == 0
     manifest = json.loads((tmp_cwd / "ds" / "manifest.json").read_text())
     assert manifest["task"]["name"] == "smoke" and manifest["counts"]["train"]["sweeps"] == 3
-    said = re.search(r"^6 sweeps to simulate: 6 logs, about ([\d.]+) MB", capsys.readouterr().err, re.M)
+    said = re.search(r"^6 sweeps to simulate: 6 logs, about ([\d.]+) (kB|MB)", capsys.readouterr().err, re.M)
     written = sum(p.stat().st_size for p in (tmp_cwd / "ds" / "logs").rglob("*.mcap"))
-    assert said and float(said.group(1)) * 1e6 == pytest.approx(written, rel=0.25)
+    # The probe sweeps run the task's own ramp, samples and noise, compressed as the build's logs.
+    assert said and float(said.group(1)) * {"kB": 1e3, "MB": 1e6}[said.group(2)] == pytest.approx(written, rel=0.1)
 
 
 # --- seeds, determinism, backends ----------------------------------------------------------------------
@@ -379,10 +380,12 @@ def test_a_sweep_log_is_enough_to_replay_it(smoke, capsys):
 
     out, _ = smoke
     log = out / "logs/80-50-35/s0/validation/00000.mcap"
-    # The state stream (every step) re-simulates from the attached spec and the logged controls...
+    # The state stream (the controls of every step) re-simulates from the attached spec to the
+    # logged keyframes (2.5 s: those of 1 s, 2 s and the end)...
     assert main(["replay", str(log), "--check"]) == 0
     printed = capsys.readouterr().out
-    assert "largest deviation from the 313 logged states: 0 (bit for bit" in printed
+    assert "re-simulated 312 steps (313 recorded rows)" in printed
+    assert "largest deviation from the 3 logged states: 0 (bit for bit" in printed
     assert "identical to the one that ran" in printed
     # ...and the samples, noise included, follow from the state stream and the logged seed.
     assert replay_sweep(log).equal(samples_from_log(log))

@@ -10,7 +10,7 @@ import pytest
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from logs_support import demo_log, record_run  # noqa: F401 - demo_log is a fixture
 
-from mjsoft.logs import TOPICS, LogReader, wire
+from mjsoft.logs import LOG_FORMAT, TOPICS, LogReader, wire
 from mjsoft.logs import messages as msg
 from mjsoft.logs.scene import TransformsTemplate
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
@@ -161,7 +161,7 @@ def test_metadata_names_the_run(demo_log):
     reader = LogReader(demo_log[0])
     meta = reader.metadata()
     assert meta["mjsoft.run"]["arm"] == "80-65-50" and meta["mjsoft.run"]["seed"] == "7"
-    assert meta["mjsoft.versions"]["log_format"] == "2"
+    assert meta["mjsoft.versions"]["log_format"] == str(LOG_FORMAT) == "3"
     assert int(meta["mjsoft.recorder"]["nq"]) == ArmSim(load_arm("80-65-50")).model.nq
     assert meta["mjsoft.recorder.end"]["rows"] == "601"
     assert reader.complete and reader.problem is None
@@ -233,7 +233,7 @@ def test_records_appender_writes_what_add_message_writes():
 
     from mcap.writer import Writer
 
-    from mjsoft.logs.writer import message_records, records_appender
+    from mjsoft.logs.mcap_fast import message_records, records_appender
 
     rng = np.random.default_rng(2)
     messages = [(int(rng.integers(1, 4)), int(t), rng.bytes(int(rng.integers(0, 3000))))
@@ -301,8 +301,8 @@ def test_scene_of_a_model_logged_again_is_the_same_message(tmp_path):
 def test_frame_records_are_the_templates_messages():
     """A whole frame's records at once are the records of each template's messages, one by one."""
     from mjsoft.logs.frames import FrameRecords
+    from mjsoft.logs.mcap_fast import message_records
     from mjsoft.logs.recorder import _pose_template, _vector_template
-    from mjsoft.logs.writer import message_records
 
     templates = [_vector_template(msg.Pressures, "pressure", 3), _pose_template(),
                  _vector_template(msg.TendonLengths, "length", 1)]
@@ -327,18 +327,42 @@ def test_frame_records_are_the_templates_messages():
         records.encode(values[:, 1:], stamps)
 
 
-def test_writer_without_mcaps_private_parts_writes_the_same_messages(tmp_path, monkeypatch):
-    """The public add_message path (another mcap version) gives the same messages in the same order."""
-    import mjsoft.logs.writer as writer_module
-
+def test_writer_without_mcaps_private_parts_writes_the_same_messages(tmp_path):
+    """The public add_message path (LogWriter(fast=False), or another mcap version) gives the same
+    messages in the same order, in chunks of the same boundaries."""
     fast = LogReader(record_run(tmp_path / "fast.mcap", steps=400))
-    monkeypatch.setattr(writer_module, "records_appender", lambda writer: None)
-    slow = LogReader(record_run(tmp_path / "slow.mcap", steps=400))
+    slow = LogReader(record_run(tmp_path / "slow.mcap", steps=400, fast=False))
     a, b = list(fast.messages()), list(slow.messages())
-    assert len(a) == len(b) > 400 // 256 + 8 * 10
+    assert len(a) == len(b) > 400 // 125 + 8 * 10
     for (topic_a, time_a, msg_a), (topic_b, time_b, msg_b) in zip(a, b):
         assert (topic_a, time_a) == (topic_b, time_b)
         assert msg_a.SerializeToString() == msg_b.SerializeToString()
+    spans = [[(c.message_start_time, c.message_end_time, c.uncompressed_size) for c in reader._summary.chunk_indexes]
+             for reader in (fast, slow)]
+    assert spans[0] == spans[1] and len(spans[0]) >= 4  # a chunk closed with every block of steps
+
+
+@pytest.mark.parametrize("compression", ["none", "lz4", "zstd"])
+def test_fast_chunk_parse_gives_what_mcaps_parser_gives(tmp_path, compression):
+    """mjsoft.logs.mcap_fast.chunk_records against mcap's public breakup_chunk, chunk by chunk."""
+    from mcap.data_stream import ReadDataStream
+    from mcap.records import Chunk
+
+    from mjsoft.logs.mcap_fast import chunk_records, public_chunk_records
+
+    path = record_run(tmp_path / f"{compression}.mcap", steps=300, compression=compression)
+    reader = LogReader(path)
+    with open(path, "rb") as f:
+        for index in reader._summary.chunk_indexes:
+            f.seek(index.chunk_start_offset + 9)
+            chunk = Chunk.read(ReadDataStream(f))
+            assert chunk.compression == ("" if compression == "none" else compression)
+            fast, public = chunk_records(chunk), public_chunk_records(chunk)
+            assert len(fast) == len(public) > 0
+            for x, y in zip(fast, public):
+                assert (x == y) if isinstance(x, tuple) else (type(x) is type(y) and x.id == y.id)
+    public = [(topic, t, m.SerializeToString()) for topic, t, m in LogReader(path, fast=False).messages()]
+    assert public == [(topic, t, m.SerializeToString()) for topic, t, m in reader.messages()]
 
 
 @pytest.mark.parametrize("compression", ["lz4", "zstd"])
@@ -351,3 +375,33 @@ def test_compressed_logs_read_the_same(tmp_path, compression):
         assert a.keys() == b.keys()
         for key in a:
             np.testing.assert_array_equal(a[key], b[key])
+
+
+class _Attachments:
+    """A log's attachments by name, as LogReader.attachment gives them."""
+
+    path = "log.mcap"
+
+    def __init__(self, **named):
+        self.named = {name.replace("_", "."): data for name, data in named.items()}
+
+    def attachment(self, name, missing_ok=False):
+        return self.named.get(name)
+
+
+def test_a_task_scenes_model_reads_back_compressed_or_as_earlier_logs_attached_it():
+    import zstandard
+
+    from mjsoft.logs.reader import LogError, model_binary
+
+    model = ArmSim(load_arm("80-65-50")).model
+    mjb = np.zeros(mujoco.mj_sizeModel(model), dtype=np.uint8)
+    mujoco.mj_saveModel(model, None, mjb)
+    raw = mjb.tobytes()
+    packed = zstandard.ZstdCompressor(level=3).compress(raw)
+    assert len(packed) < len(raw) / 4
+    assert model_binary(_Attachments(model_mjb_zst=packed)) == raw
+    assert model_binary(_Attachments(model_mjb=raw)) == raw
+    assert model_binary(_Attachments()) is None
+    with pytest.raises(LogError, match=r"log.mcap: its model.mjb.zst does not decompress"):
+        model_binary(_Attachments(model_mjb_zst=raw[:100]))

@@ -187,6 +187,40 @@ class ArmSim:
         """Raise SimulationUnstable if the state is non-finite or MuJoCo warned of a bad state."""
         check_stable(self.data, since)
 
+    # --- where the readings come from (read-only: for logs and tools that read mjData directly) ---
+
+    @property
+    def tendon_ids(self) -> np.ndarray:
+        """Fixed-tendon id of every actuator, in model actuator order (its ten_length is the change
+        from the rest length, rest_lengths)."""
+        return np.array([t for seg in self._tendons for t in seg], dtype=np.intp)
+
+    @property
+    def tip_site(self) -> int:
+        return self._tip
+
+    @property
+    def base_body(self) -> int:
+        """The free base body the mount spring holds."""
+        return self._base_body
+
+    @property
+    def base_dofs(self) -> slice:
+        """The base body's six free-joint dofs (translation in world axes, rotation in its own)."""
+        return self._base_dofs
+
+    @property
+    def mount(self) -> np.ndarray:
+        """The mount point (m, world): where the base wrench is taken about."""
+        return self._mount.copy()
+
+    @property
+    def fresh(self) -> bool:
+        """True when MuJoCo's derived data (positions, lengths, forces) describe the current state:
+        a reading would not call mj_forward first. Right after mj_step they describe the state
+        the step started from."""
+        return self.data.time == self._fresh_time
+
     # --- readings ---------------------------------------------------------------------------
 
     @property
@@ -203,8 +237,7 @@ class ArmSim:
     def tendon_lengths(self) -> np.ndarray:
         """Length of every actuator (its rest length plus its fixed tendon's change), model actuator order."""
         self.refresh()
-        ids = [t for seg in self._tendons for t in seg]
-        return self.rest_lengths + self.data.ten_length[ids]
+        return self.rest_lengths + self.data.ten_length[self.tendon_ids]
 
     def actuator_tendon(self, index: int) -> int:
         """MuJoCo tendon id of the pressure tendon that model actuator `index` drives."""

@@ -42,10 +42,18 @@ def base_wrench(model: mujoco.MjModel, data: mujoco.MjData, base_body: int, moun
 def mount_generalized_force(model: mujoco.MjModel, data: mujoco.MjData, dofs: slice) -> np.ndarray:
     """What the mount passes on to the arm on the base's six dofs: its spring and damper force
     less its own inertial force."""
-    # The mount (the base joint's armature) is held by its spring and damper and accelerates with
-    # the base; what it passes on to the arm is their force less its own inertial force. Nothing
-    # else acts on these dofs' spring and damper: the arm's joints and tendons have their own.
-    return data.qfrc_spring[dofs] + data.qfrc_damper[dofs] - model.dof_armature[dofs] * data.qacc[dofs]
+    # Nothing else acts on these dofs' spring and damper: the arm's joints and tendons have their own.
+    return less_mount_inertia(data.qfrc_spring[dofs] + data.qfrc_damper[dofs], model.dof_armature[dofs],
+                              data.qacc[dofs])
+
+
+def less_mount_inertia(mount_force: np.ndarray, armature: np.ndarray, qacc: np.ndarray) -> np.ndarray:
+    """What the mount passes on to the arm, on the base's six dofs: the force of its spring and
+    damper (qfrc_spring + qfrc_damper there) less the mount's own inertial force. The mount (the
+    base joint's armature) is held by that spring and damper and accelerates with the base. One
+    instant (6,) or a batch (..., 6) of forces and base accelerations; `armature` is the base
+    dofs' dof_armature."""
+    return mount_force - armature * qacc
 
 
 def mount_wrench(generalized: np.ndarray, base_xmat: np.ndarray, base_xpos: np.ndarray,
