@@ -38,6 +38,7 @@ from mjsoft.control.goals import Goal
 from mjsoft.control.hardware import Hardware
 from mjsoft.control.log import ControlLog
 from mjsoft.control.registry import Setup, label, make_controller
+from mjsoft.experiments import learned  # noqa: F401 - registers the learned load models (network, fits)
 from mjsoft.files import save_figure
 from mjsoft.logs import DISPLAY_RATE, LogWriter, Recorder
 from mjsoft.mechanics.kinematics import PCCArm, world_to_arm
@@ -263,6 +264,28 @@ def run_controlled(spec: ArmSpec, controller: Controller, settings: RunSettings 
                      active=resolved.active)
 
 
+def run_logged(spec: ArmSpec, controller: Controller, settings: RunSettings, path: Path | None, *, command: str,
+               config: dict, seed=None, model: mujoco.MjModel | None = None, mjcf: str | None = None,
+               goal_index: int = 0, name: str | None = None) -> RunResult:
+    """`run_controlled`, logged to the MCAP file `path` (None: not logged) with `config` and the run
+    settings in its metadata and the errors in its summary; a run that fails leaves no log."""
+    writer = None
+    if path is not None:
+        writer = LogWriter(path, spec=spec, mjcf=mjcf if mjcf is not None else arm_mjcf(spec), command=command,
+                           seed=seed, config={**config, "run": dataclasses.asdict(settings)})
+    try:
+        result = run_controlled(spec, controller, settings, model=model, writer=writer, goal_index=goal_index,
+                                name=name)
+    except BaseException:
+        if writer is not None:
+            writer.abandon()
+        raise
+    if writer is not None:
+        writer.close(summary={"curvature_error": _finite(result.curvature_error), "tip_error": result.tip_error,
+                              "tip_error_arc": result.tip_error_arc, "status": list(result.status)})
+    return result
+
+
 # --- the comparison -------------------------------------------------------------------------
 
 
@@ -301,21 +324,10 @@ def run_compare(task: CompareTask, controllers: list[tuple[str, dict]], *, out_d
         seed = np.random.SeedSequence(task.seed, spawn_key=(g,))
         for (name, options), tag in zip(configured, labels):
             controller = make_controller(name, spec, goal, Setup(task.hardware, seed, options, cache))
-            writer = None
-            if out_dir is not None:
-                path = out_dir / "runs" / f"goal{g:02d}-{_safe(tag)}.mcap"
-                writer = LogWriter(path, spec=spec, mjcf=mjcf, command="compare", seed=task.seed,
-                                   config={"task": task.name, "goal_index": g, "goal": goal.describe(),
-                                           "controller": tag, "run": dataclasses.asdict(task.run)})
-            try:
-                result = run_controlled(spec, controller, task.run, model=model, writer=writer, goal_index=g, name=tag)
-            except BaseException:
-                if writer is not None:
-                    writer.abandon()
-                raise
-            if writer is not None:
-                writer.close(summary={"curvature_error": _finite(result.curvature_error),
-                                      "tip_error": result.tip_error, "status": list(result.status)})
+            path = None if out_dir is None else out_dir / "runs" / f"goal{g:02d}-{_safe(tag)}.mcap"
+            result = run_logged(spec, controller, task.run, path, command="compare", seed=task.seed,
+                                config={"task": task.name, "goal_index": g, "goal": goal.describe(), "controller": tag},
+                                model=model, mjcf=mjcf, goal_index=g, name=tag)
             runs.append(result)
             if progress is not None:
                 progress(len(runs), total, f"goal {g} {tag}")
@@ -434,5 +446,5 @@ def plot_compare(result: CompareResult, path: str | Path) -> Path:
 
 
 __all__ = ["CompareResult", "CompareTask", "DEFAULT_TASK", "RandomGoals", "RunResult", "RunSettings", "load_task",
-           "plot_compare", "random_goals", "result_json", "run_compare", "run_controlled", "summary_table",
-           "task_from_dict"]
+           "plot_compare", "random_goals", "result_json", "run_compare", "run_controlled", "run_logged",
+           "summary_table", "task_from_dict"]
