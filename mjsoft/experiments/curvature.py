@@ -89,14 +89,14 @@ def experiment_arm(configuration: str, medium: str, seed: int, experiment: str, 
     return randomize(nominal, experiment_seed(seed, experiment, configuration, *key, "arm"), variation)
 
 
-def reachable_range(spec: ArmSpec, segment: int, settle: float = 12.0) -> float:
+def reachable_range(spec: ArmSpec, segment: int, settle: float = 12.0, measure: float = 2.0) -> float:
     """The curvature the segment reaches alone at its rating on actuator 0's side (settled from rest)."""
     from mjsoft.sim.arm_sim import ArmSim
 
     sim = ArmSim(spec)
     command = np.zeros(sim.n_actuators)
     command[sim.actuator_index(segment, 0)] = spec.segments[segment].actuator.pressure_rating
-    return float(settled_state(spec, command, duration=settle).kappa[segment])
+    return float(settled_state(spec, command, duration=settle, measure=measure).kappa[segment])
 
 
 def case_goals(spec: ArmSpec, segment: int, reach: float, n: int) -> list[Goal]:
@@ -151,7 +151,7 @@ def run_curvature_experiment(models_dir: str | Path, *, medium: str = "air", out
                 progress(done, total, f"{name} (read back)")
             continue
         spec = experiment_arm(configuration, medium, seed, EXPERIMENT, segment)
-        reach = reachable_range(spec, segment, settle=max(run.duration, 2 * run.measure))
+        reach = reachable_range(spec, segment, settle=max(run.duration, 2 * run.measure), measure=run.measure)
         goals = case_goals(spec, segment, reach, curvatures)
         model, mjcf = arm_model(spec), arm_mjcf(spec)
         cache: dict = {}
