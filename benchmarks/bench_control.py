@@ -18,6 +18,12 @@ CPU time of this process (time.process_time), so other load on a shared machine 
 measures instead what the on-off valves hold: the quasistatic controller on one 80 mm segment in
 water, with the pump margin of the defaults and with the pump at full speed (a margin of the
 rating), the actual pressure's range and largest step over the last 4 s of a 6 s run.
+
+    PYTHONPATH=$PWD python benchmarks/bench_control.py --models runs/load
+
+adds issue 12's learned load models from that folder (mjsoft.experiments.learned: network, curve
+fit, surface fit, each as quasistatic-load with the ground-truth load state), and times one call
+of the 80 mm network for one curvature (what a new goal asks of it, once per segment).
 """
 
 from __future__ import annotations
@@ -60,13 +66,39 @@ class CurveFitLoad:
         return np.polyval(self.coefficients, kappa)
 
 
-def configurations():
+def configurations(models: str | None = None):
+    learned = []
+    if models is not None:
+        import mjsoft.experiments.learned  # noqa: F401 - registers the learned load models
+
+        learned = [("quasistatic-load", {"model": kind, "model.dir": models, "model.calibration": "truth"})
+                   for kind in ("network", "curve-fit", "surface-fit")]
     if "curve-fit-bench" not in LOAD_MODELS:
         register_load_model("curve-fit-bench", "benchmark: a polynomial of a stiffer segment's P_qs",
                             lambda spec, options: ([CurveFitLoad(s) for s in spec.segments[:2]] + [None],
                                                    lambda arm: LoadCalibration((1, 1, None), "benchmark")))
     return [("curvature-pi", {}), ("curvature-onoff", {}), ("quasistatic", {}), ("quasistatic", {"loop": "pi"}),
-            ("quasistatic-load", {"model": "curve-fit-bench"})]
+            ("quasistatic-load", {"model": "curve-fit-bench"})] + learned
+
+
+def label_of(name, options):
+    shown = {k: v for k, v in options.items() if k not in ("model.dir", "model.calibration")}
+    return name + "".join(f":{k}={v}" for k, v in shown.items())
+
+
+def network_call(models: str, repeats: int) -> float:
+    """CPU time of one call of the 80 mm network for one curvature (median of `repeats` x 1000 calls)."""
+    from mjsoft.experiments.learned import load_models
+
+    model = next(m for m in load_models(models, "network") if abs(m.width - 0.08) < 1e-6)
+    kappa, state = np.array([1.0]), model.load_states[0]
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        for _ in range(1000):
+            model.pressure(state, kappa)
+        times.append((time.process_time() - t0) / 1000)
+    return statistics.median(times)
 
 
 def per_decision(spec, name, options, decisions, goal):
@@ -149,6 +181,7 @@ def main(argv=None) -> int:
     parser.add_argument("--decisions", type=int, default=2000)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--valves", action="store_true", help="the on-off valves' pressure ripple instead")
+    parser.add_argument("--models", metavar="DIR", help="also the learned load models of this folder")
     args = parser.parse_args(argv)
     if args.valves:
         valve_ripple()
@@ -160,21 +193,23 @@ def main(argv=None) -> int:
     step, obs = zip(*(peers(spec, args.decisions) for _ in range(args.repeats)))
     print(f"  peers: mj_step {fmt(step)}, noiseless Observation.of(sim) {fmt(obs)}")
     worst = 0.0
-    for name, options in configurations():
+    for name, options in configurations(args.models):
         runs = [per_decision(spec, name, options, args.decisions, goal) for _ in range(args.repeats)]
         both, alone = zip(*runs)
         worst = max(worst, statistics.median(both))
-        label = name + "".join(f":{k}={v}" for k, v in options.items())
+        label = label_of(name, options)
         print(f"  {label:<36s} observe+act {fmt(both)}   act {fmt(alone)}   "
               f"{statistics.median(both) / statistics.median(step):5.1f} x mj_step")
     print(f"slowest controller: {worst * 1e3:.3f} ms per command [target <= {TARGET_MS:g} ms]: "
           f"{'met' if worst <= TARGET_MS * 1e-3 else 'NOT met'}")
     print("a new goal (set_goal + the next command), median of", args.repeats)
-    for name, options in configurations():
-        label = name + "".join(f":{k}={v}" for k, v in options.items())
+    for name, options in configurations(args.models):
+        label = label_of(name, options)
         curv = new_goal(spec, name, options, goal, args.repeats)
         tip = new_goal(spec, name, options, Goal(tip=(0.131, 0.0, 0.72)), args.repeats)
         print(f"  {label:<36s} curvature goal {curv * 1e3:7.3f} ms   tip goal (IK) {tip * 1e3:7.2f} ms")
+    if args.models is not None:
+        print(f"one call of the 80 mm network (one curvature): {network_call(args.models, args.repeats) * 1e3:.4f} ms")
     return 0
 
 
