@@ -23,6 +23,9 @@ controllers (NAME or NAME:KEY=VALUE:KEY=VALUE; options override the task's [opti
   every controller also takes loop=on-off|pi (the pressure loop under it, default on-off, 001's
   valves) and loop.KEY=VALUE (its parameters: dead_band for on-off, kp and ki for pi).
 load models for quasistatic-load (model=NAME): {load_models}
+  the learned ones take model.dir=DIR (their checkpoints, as `mjsoft experiment load --out DIR`
+  writes), model.calibration=lstm (default: one sweep classified by model.classifier=DIR) or
+  truth (the arm's own configuration); see docs/control.md.
 
 task file (TOML; see tasks/compare-curvature.toml): arm, medium, seed, controllers (the default
 list), [run] duration/measure/sample_rate, [[goals]] curvature = [...] (1/m, one per segment) or
@@ -38,6 +41,7 @@ examples:
   mjsoft compare compare-curvature
   mjsoft compare compare-curvature --controllers curvature-pi,curvature-onoff,quasistatic,quasistatic:loop=pi
   mjsoft compare compare-curvature --medium water --duration 10 --json water.json
+  mjsoft compare compare-tip --controllers quasistatic-load:model=network:model.dir=runs/load:model.classifier=runs/lstm
 """
 
 
