@@ -40,7 +40,7 @@ from mjsoft.control.registry import Setup, make_controller
 from mjsoft.datasets import load_task
 from mjsoft.errors import UsageError
 from mjsoft.experiments.compare import RunSettings, run_logged
-from mjsoft.experiments.learned import load_models
+from mjsoft.experiments.learned import load_models, model_checkpoints
 from mjsoft.experiments.seeds import check_seed, experiment_seed, model_datasets
 from mjsoft.experiments.states import settled_state
 from mjsoft.files import write_json
@@ -114,12 +114,9 @@ def load_cases() -> list[tuple[str, int]]:
     return [(c, i) for c in CONFIGURATIONS for i in range(load_arm(c).n_segments - 1)]
 
 
-def _models_identity(models_dir: Path) -> dict:
-    """What the results depend on in the checkpoints: each file's SHA-256."""
-    out = {}
-    for path in sorted(Path(models_dir).rglob(MODEL_FILE)):
-        out[str(path.relative_to(models_dir))] = hashlib.sha256(path.read_bytes()).hexdigest()
-    return out
+def file_hashes(folders) -> dict:
+    """What results depend on in checkpoint folders: each model file's SHA-256, by folder name."""
+    return {Path(f).name: hashlib.sha256((Path(f) / MODEL_FILE).read_bytes()).hexdigest() for f in folders}
 
 
 def run_curvature_experiment(models_dir: str | Path, *, medium: str = "air", out: str | Path, curvatures: int = 25,
@@ -132,17 +129,20 @@ def run_curvature_experiment(models_dir: str | Path, *, medium: str = "air", out
     if curvatures < 1:
         raise UsageError(f"--curvatures: must be >= 1, got {curvatures}")
     models_dir, out = Path(models_dir), Path(out)
+    checkpoints = {kind: model_checkpoints(models_dir, kind, "--models") for kind in KIND.values()}
     every = [m for kind in KIND.values() for m in load_models(models_dir, kind, "--models")]
     check_seed(seed, model_datasets(every))
     cases = cases if cases is not None else load_cases()
-    identity = {"experiment": EXPERIMENT, "medium": medium, "curvatures": curvatures, "seed": seed,
-                "run": dataclasses.asdict(run), "hardware": Hardware().describe(),
-                "models": _models_identity(models_dir)}
+    settings = {"experiment": EXPERIMENT, "medium": medium, "curvatures": curvatures, "seed": seed,
+                "run": dataclasses.asdict(run), "hardware": Hardware().describe()}
     total, done = len(cases) * curvatures * len(METHODS), 0
     results = []
     for configuration, segment in cases:
         name = f"{configuration}-s{segment}"
         case_file = out / "cases" / f"{name}.json"
+        width = round(load_arm(configuration).segments[segment].width, 6)
+        # A case depends on the models of its segment's width only.
+        identity = {**settings, "models": file_hashes([c[width] for c in checkpoints.values() if width in c])}
         saved = read_saved(case_file)
         if saved is not None and saved.get("identity") == identity:
             results.append(saved)

@@ -38,8 +38,8 @@ from mjsoft.control.hardware import Hardware
 from mjsoft.control.registry import Setup, make_controller
 from mjsoft.errors import UsageError
 from mjsoft.experiments.compare import RunSettings, run_logged
-from mjsoft.experiments.curvature import CONFIGURATIONS, _models_identity, experiment_arm, read_saved
-from mjsoft.experiments.learned import load_models
+from mjsoft.experiments.curvature import CONFIGURATIONS, experiment_arm, file_hashes, read_saved
+from mjsoft.experiments.learned import load_models, model_checkpoints
 from mjsoft.experiments.seeds import check_seed, experiment_seed, model_datasets
 from mjsoft.experiments.states import reachable_states
 from mjsoft.files import save_figure, write_json
@@ -99,7 +99,8 @@ def run_end_effector_experiment(models_dir: str | Path, classifier: str | Path, 
     check_seed(seed, model_datasets(load_models(models_dir, "network", "--models")))
     identity = {"experiment": EXPERIMENT, "medium": medium, "states": states, "seed": seed,
                 "run": dataclasses.asdict(run), "hardware": Hardware().describe(),
-                "models": _models_identity(models_dir), "classifier": _models_identity(classifier)}
+                "models": file_hashes(model_checkpoints(models_dir, "network", "--models").values()),
+                "classifier": file_hashes([classifier])}
     total, done = len(configurations) * states * len(METHODS), 0
     results = {}
     for configuration in configurations:

@@ -57,12 +57,12 @@ def _checkpoint(path: str):
     return load_checkpoint(path)
 
 
-def load_models(folder: str | Path, kind: str, where: str = "dir") -> tuple[LoadModel, ...]:
-    """Every load model of `kind` in `folder` (the folder itself, or its subfolders), one per width."""
+def model_checkpoints(folder: str | Path, kind: str, where: str = "dir") -> dict[float, Path]:
+    """Width (m) -> checkpoint folder of every load model of `kind` in `folder` (itself, or its subfolders)."""
     folder = Path(folder)
     if not folder.is_dir():
         raise SpecError(f"{where}: {folder} is not a folder of load-model checkpoints")
-    found: dict[float, LoadModel] = {}
+    found: dict[float, Path] = {}
     candidates = [folder] if (folder / MODEL_FILE).exists() else sorted(p for p in folder.iterdir() if p.is_dir())
     for path in candidates:
         if not (path / MODEL_FILE).exists():
@@ -76,11 +76,17 @@ def load_models(folder: str | Path, kind: str, where: str = "dir") -> tuple[Load
         width = round(model.width, 6)
         if width in found:
             raise SpecError(f"{where}: {folder} holds two {kind} models of width {model.width * 1000:g} mm")
-        found[width] = model
+        found[width] = path
     if not found:
         raise SpecError(f"{where}: no {kind} load model in {folder} (expected subfolders such as "
                         f"{kind}-80mm/{MODEL_FILE}, as `mjsoft experiment load --out DIR` writes)")
-    return tuple(found[w] for w in sorted(found, reverse=True))
+    return found
+
+
+def load_models(folder: str | Path, kind: str, where: str = "dir") -> tuple[LoadModel, ...]:
+    """Every load model of `kind` in `folder`, one per width, widest first."""
+    found = model_checkpoints(folder, kind, where)
+    return tuple(_checkpoint(str(found[w].resolve())) for w in sorted(found, reverse=True))
 
 
 def segment_models(spec: ArmSpec, models: Sequence[LoadModel]) -> tuple[LoadModel | None, ...]:
@@ -105,7 +111,7 @@ def truth_calibration(models: Sequence[LoadModel | None], state: str | None = No
     return calibrate
 
 
-def calibration_sweep(classifier, spec: ArmSpec, noise: SensorNoise = DATASET_NOISE, seed=0,
+def calibration_sweep(classifier, spec: ArmSpec, noise: SensorNoise = DATASET_NOISE, seed: int = 0,
                       log: str | Path | None = None) -> dict:
     """001's single-shot calibration: one sweep of the base segment, classified.
 
@@ -120,8 +126,8 @@ def calibration_sweep(classifier, spec: ArmSpec, noise: SensorNoise = DATASET_NO
         writer = LogWriter(Path(log), spec=spec, mjcf=arm_mjcf(spec), command="calibration", seed=None,
                            config={"calibration": "lstm", "classifier": str(classifier.path),
                                    "protocol": signature["protocol"], "seed": str(seed), "segments": [0]})
-    rng = np.random.default_rng(np.random.SeedSequence(_entropy(seed), spawn_key=(stable_key("calibration"),
-                                                                                 stable_key(spec_hash(spec)))))
+    rng = np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=(stable_key("calibration"),
+                                                                            stable_key(spec_hash(spec)))))
     try:
         samples = run_sweep(spec, (0,), protocol, noise, rng, writer=writer)
     except BaseException:
@@ -138,7 +144,7 @@ def calibration_sweep(classifier, spec: ArmSpec, noise: SensorNoise = DATASET_NO
             "log": None if log is None else str(log), "protocol": signature["protocol"]}
 
 
-def lstm_calibration(classifier, models: Sequence[LoadModel | None], noise: SensorNoise = DATASET_NOISE, seed=0,
+def lstm_calibration(classifier, models: Sequence[LoadModel | None], noise: SensorNoise = DATASET_NOISE, seed: int = 0,
                      log_dir: str | Path | None = None):
     """001 IV-D's calibration (module notes): the classifier's s_hat for every segment, kept even when wrong."""
     def calibrate(spec: ArmSpec) -> LoadCalibration:
@@ -146,12 +152,6 @@ def lstm_calibration(classifier, models: Sequence[LoadModel | None], noise: Sens
         detail = calibration_sweep(classifier, spec, noise, seed, log)
         return LoadCalibration(states_for(models, detail["predicted"]), "lstm", detail)
     return calibrate
-
-
-def _entropy(seed) -> int:
-    if isinstance(seed, np.random.SeedSequence):
-        return int(seed.generate_state(1)[0])
-    return int(seed)
 
 
 def _build(kind: str):
@@ -193,5 +193,5 @@ for _kind in KINDS:
                         "model.classifier=DIR", _build(_kind), replace=True)
 
 
-__all__ = ["CALIBRATIONS", "calibration_sweep", "load_models", "lstm_calibration", "segment_models", "states_for",
-           "truth_calibration"]
+__all__ = ["CALIBRATIONS", "calibration_sweep", "load_models", "lstm_calibration", "model_checkpoints",
+           "segment_models", "states_for", "truth_calibration"]
