@@ -27,7 +27,7 @@ from mjsoft.learning.training import TrainingOptions
 from mjsoft.logs.replay import check
 from mjsoft.mechanics.quasistatic import QuasistaticModel
 from mjsoft.sim.arm_sim import ArmSim
-from mjsoft.sim.rollout import ratings, rollout
+from mjsoft.sim.rollout import command_bounds, rollout
 from mjsoft.spec.arm import MediumSpec, SpecError
 from mjsoft.spec.reference import load_arm
 
@@ -166,7 +166,7 @@ def learned_controllers(trained):
        time=hostile)
 def test_learned_controllers_stay_within_the_ratings(learned_controllers, goal, pressure, time):
     spec, sim, controllers = learned_controllers
-    top = ratings(sim)
+    top = command_bounds(sim).high
     readings = Readings(time=time, pressure=np.array(pressure), held=np.array(pressure))
     for c in controllers:
         c.set_goal(Goal(curvature=tuple(goal)))

@@ -20,7 +20,7 @@ import numpy as np
 
 from mjsoft.mechanics.kinematics import world_to_arm
 from mjsoft.sim.arm_sim import ArmSim
-from mjsoft.sim.rollout import Hold, ratings, rollout
+from mjsoft.sim.rollout import Hold, command_bounds, rollout
 from mjsoft.spec.arm import ArmSpec, SpecError
 
 # How many readings the final stretch is averaged over.
@@ -67,7 +67,7 @@ def random_commands(spec: ArmSpec, n: int, seed, fraction: float = 0.9) -> np.nd
     if not 0 <= fraction <= 1:
         raise SpecError(f"fraction: must be within [0, 1], got {fraction!r}")
     sim = ArmSim(spec)
-    top = ratings(sim)
+    top = command_bounds(sim).high
     rng = np.random.default_rng(seed)
     out = np.zeros((n, sim.n_actuators))
     for k in range(n):
