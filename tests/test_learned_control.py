@@ -199,12 +199,12 @@ def test_a_learned_controller_runs_through_rollout(trained):
 # --- reachable states ----------------------------------------------------------------------------
 
 
-def test_reachable_states_are_seeded_and_are_the_closed_form_on_a_lone_segment():
-    from mjsoft.experiments.states import reachable_states
+def test_settled_states_are_seeded_and_are_the_closed_form_on_a_lone_segment():
+    from mjsoft.experiments.states import settled_states
 
     spec = load_arm("80")  # in water: buoyancy carries nearly all of its weight
-    states = reachable_states(spec, 4, seed=3, duration=6.0, measure=1.0)
-    again = reachable_states(spec, 4, seed=3, duration=6.0, measure=1.0)
+    states = settled_states(spec, 4, seed=3, duration=6.0, measure=1.0)
+    again = settled_states(spec, 4, seed=3, duration=6.0, measure=1.0)
     assert all(np.array_equal(a.kappa, b.kappa) and np.array_equal(a.tip, b.tip) for a, b in zip(states, again))
     qs = QuasistaticModel.from_segment(spec.segments[0])
     for s in states:

@@ -7,7 +7,7 @@ For every configuration: a fresh randomized arm (the spread of tasks/experiment2
 apart from every training seed); 001's single-shot calibration, one sweep of its base segment
 classified by the LSTM (mjsoft.experiments.learned, logged), whose prediction s_hat is kept for
 the whole experiment even when it is wrong; `states` random states the arm itself reaches
-(mjsoft.experiments.states.reachable_states: seeded pressures held until settled), each taken as
+(mjsoft.experiments.states.settled_states: seeded pressures held until settled), each taken as
 a curvature goal for every segment. On every goal each method runs from rest for `run.duration`
 (one MCAP log per run):
 
@@ -41,7 +41,7 @@ from mjsoft.experiments.compare import RunSettings, run_logged
 from mjsoft.experiments.curvature import CONFIGURATIONS, experiment_arm, file_hashes, read_saved
 from mjsoft.experiments.learned import load_models, model_checkpoints
 from mjsoft.experiments.seeds import check_seed, experiment_seed, model_datasets
-from mjsoft.experiments.states import reachable_states
+from mjsoft.experiments.states import settled_states
 from mjsoft.files import save_figure, write_json
 from mjsoft.learning.checkpoint import MODEL_FILE
 from mjsoft.mechanics.kinematics import PCCArm
@@ -113,7 +113,7 @@ def run_end_effector_experiment(models_dir: str | Path, classifier: str | Path, 
                 progress(done, total, f"{configuration} (read back)")
             continue
         spec = experiment_arm(configuration, medium, seed, EXPERIMENT)
-        reached = reachable_states(spec, states, experiment_seed(seed, EXPERIMENT, configuration, "states"),
+        reached = settled_states(spec, states, experiment_seed(seed, EXPERIMENT, configuration, "states"),
                                    STATE_FRACTION, duration=max(run.duration, 2 * run.measure), measure=run.measure)
         model, mjcf = arm_model(spec), arm_mjcf(spec)
         cache: dict = {}

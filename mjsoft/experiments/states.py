@@ -1,30 +1,57 @@
-"""Random arm states the arm itself reaches: seeded pressures, held until the arm settles.
+"""Random reachable arm states: the goals of 001's Experiment 3 (Table VI) and of the experiments after it.
 
-    states = reachable_states(spec, 25, seed=7)
-    states[0].kappa, states[0].tip, states[0].command     # 1/m per segment, m (arm frame), Pa
+Two samplers, for two needs:
 
-A state is reachable by construction: every segment gets one of its actuators at a pressure
-drawn uniformly in [0, fraction x rating] (the actuator drawn uniformly too; fraction 0 leaves a
-segment vented), the command is held from rest through `mjsoft.sim.rollout` for `duration`, and
-the state is the mean of the simulator's readings (curvature, arc length, tip) over the last
-`measure` seconds. So the loads, the medium and the randomized arm given are all in it, which
-no closed-form bound on the curvatures is (a loaded segment reaches less than its unloaded reach).
-Works for any arm of the spec format, planar or spatial.
+    goals = reachable_states(load_arm("80-65-35"), 25, seed=18)      # closed form, no simulation
+    states = settled_states(spec, 25, seed=7)                        # simulated, reached by construction
+    states[0].kappa, states[0].tip, states[0].command                # 1/m per segment, m (arm frame), Pa
+
+001 (IV-D) controls each arm "to 25 distinct, randomly generated arm states within the reachable
+workspace".
+
+`reachable_states`: a state is a curvature per segment, each drawn uniformly within +-`fraction`
+of that segment's unloaded reach (mjsoft.mechanics.kinematics.PCCArm.from_spec: the quasistatic
+model's curvature at the pressure rating), independently and seeded. The default fraction, 0.4,
+is that of the shipped compare tasks: in air a loaded segment reaches less than its unloaded
+bound (80-65-50's base about 1.32 of 2.5 1/m with the middle at 1.0, docs/control.md), and
+within 40 % of every reach each staged arm holds its state under curvature feedback. The same
+seed gives the same draws on every arm, scaled by that arm's reaches, so arms are compared on
+corresponding states.
+
+`settled_states` (mjsoft experiment end-effector): a state is reachable by construction: every
+segment gets one of its actuators at a pressure drawn uniformly in [0, fraction x rating] (the
+actuator drawn uniformly too), the command is held from rest through `mjsoft.sim.rollout` for
+`duration`, and the state is the mean of the simulator's readings (curvature, arc length, tip)
+over the last `measure` seconds. So the loads, the medium and the randomized arm given are all
+in it, which no closed-form bound on the curvatures is. Works for any arm of the spec format,
+planar or spatial.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from mjsoft.mechanics.kinematics import world_to_arm
+from mjsoft.control.goals import Goal
+from mjsoft.experiments.compare import random_goals
+from mjsoft.mechanics.kinematics import PCCArm, world_to_arm
 from mjsoft.sim.arm_sim import ArmSim
 from mjsoft.sim.rollout import Hold, command_bounds, rollout
 from mjsoft.spec.arm import ArmSpec, SpecError
 
-# How many readings the final stretch is averaged over.
+REACHABLE_FRACTION = 0.4
+# How many readings the final stretch of a settled state is averaged over.
 MEASURE_SAMPLES = 25
+
+
+def reachable_states(spec: ArmSpec, n: int, seed: int, fraction: float = REACHABLE_FRACTION) -> list[Goal]:
+    """`n` curvature goals (labelled "state K"), each segment uniform within +-fraction of its reach."""
+    if not 0 < fraction <= 1:
+        raise SpecError(f"fraction: of each segment's reach, in (0, 1], got {fraction!r}")
+    goals = random_goals(PCCArm.from_spec(spec), n, fraction, seed)
+    return [dataclasses.replace(g, label=f"state {k}") for k, g in enumerate(goals)]
 
 
 @dataclass(frozen=True)
@@ -79,8 +106,8 @@ def random_commands(spec: ArmSpec, n: int, seed, fraction: float = 0.9) -> np.nd
     return out
 
 
-def reachable_states(spec: ArmSpec, n: int, seed, fraction: float = 0.9, duration: float = 12.0,
-                     measure: float = 2.0) -> list[ReachableState]:
+def settled_states(spec: ArmSpec, n: int, seed, fraction: float = 0.9, duration: float = 12.0,
+                   measure: float = 2.0) -> list[ReachableState]:
     """`n` seeded random states of `spec` (in its medium), each reached by the simulated arm (module notes)."""
     from mjsoft.build.generator import arm_model
 
@@ -88,4 +115,5 @@ def reachable_states(spec: ArmSpec, n: int, seed, fraction: float = 0.9, duratio
     return [settled_state(spec, c, duration, measure, model) for c in random_commands(spec, n, seed, fraction)]
 
 
-__all__ = ["ReachableState", "random_commands", "reachable_states", "settled_state"]
+__all__ = ["REACHABLE_FRACTION", "ReachableState", "random_commands", "reachable_states", "settled_state",
+           "settled_states"]
