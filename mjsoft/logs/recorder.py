@@ -422,10 +422,13 @@ class Recorder:
         if self.sim.fresh or self._ctrl_at is None:
             return None  # derived data are this instant's already (or commands are not logged)
         n = self._n_rows
-        prev = self._rows[n - 2] if n >= 2 else (self._last_row if n == 1 and self._first_row else None)
-        if prev is None or abs(t - self._dt - prev[0]) > 1e-9 * max(1.0, abs(t)):
+        prev = self._row_views[n - 2] if n >= 2 else (self._last_row if n == 1 and self._first_row else None)
+        if prev is None:
             return None
-        return prev[0], prev[self._ctrl_at], prev[self._act_at]
+        stamp = prev.item(0)
+        if abs(t - self._dt - stamp) > 1e-9 * max(1.0, abs(t)):
+            return None
+        return stamp, prev[self._ctrl_at], prev[self._act_at]
 
     def _get_row(self, row: np.ndarray) -> None:
         m, d = self.sim.model, self.sim.data
@@ -461,7 +464,10 @@ class Recorder:
             return
         now = state[self._unlogged_index]
         before, self._unlogged_at_key = self._unlogged_at_key, now
-        if not compare or before is None or np.array_equal(before, now, equal_nan=True):
+        # Equal bytes are equal inputs (NaN included), and that is the rule: compared as bytes
+        # first, since array_equal(equal_nan=True) costs ~10x more at every keyframe.
+        if (not compare or before is None or before.tobytes() == now.tobytes()
+                or np.array_equal(before, now, equal_nan=True)):
             return
         changed, at = [], 0
         for bit, sl in self._unlogged:
