@@ -3,8 +3,9 @@
     python benchmarks/bench_water.py             # every check, about 2 min on one core
     python benchmarks/bench_water.py --rounds 15 # more paired rounds for the speed
 
-Each figure is printed next to the issue's target. "main" is the model of the committed MJCF on
-the main branch (`git show main:models/NAME.xml`), run side by side where a before/after helps:
+Each figure is printed next to the issue's target. "before" is the model of the committed MJCF on
+main before issue 16 was merged (`git show BEFORE:models/NAME.xml`), run side by side where a
+before/after helps:
 MuJoCo's ellipsoid model on every geom, spring tendons, a weld at the mount.
 
 Targets (issue 16):
@@ -14,7 +15,7 @@ Targets (issue 16):
 - an inclined rigid cylinder at 30 and 60 degrees: normal force as sin^2;
 - the axial added mass at most a fifth of the normal;
 - a free decay in still water against a Morison estimate;
-- net buoyancy of a pressurized arm against the volume from the geometry;
+- net buoyancy of a pressurized arm against the volume from the geometry (no tolerance given: 10 %);
 - real-time factor on 80-65-50 under water >= 250 on one core (stretch 350), tip error against
   dt/10 under 2 %.
 """
@@ -62,10 +63,14 @@ def verdict(ok: bool) -> str:
     return "met" if ok else "NOT MET"
 
 
-def main_model(name: str) -> mujoco.MjModel | None:
-    """The committed model of `name` on main (before issue 16), or None outside a git checkout."""
+# main just before issue 16 came in: the first parent of its merge commit.
+BEFORE = "a4a3889^1"
+
+
+def model_before(name: str) -> mujoco.MjModel | None:
+    """The committed model of `name` on main before issue 16, or None outside a git checkout."""
     try:
-        xml = subprocess.run(["git", "-C", str(ROOT), "show", f"main:models/{name}.xml"], capture_output=True,
+        xml = subprocess.run(["git", "-C", str(ROOT), "show", f"{BEFORE}:models/{name}.xml"], capture_output=True,
                              text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
@@ -133,7 +138,7 @@ def held_arms() -> None:
     for name, direction, reference in (("spatial-2seg", (1.0, 0.0, 0.0), spatial_reference),
                                        ("80-65-50", (0.0, 1.0, 0.0), planar_reference)):
         spec = load_arm(name)
-        old = main_model(name)
+        old = model_before(name)
         ok = True
         for u in SPEEDS:
             current = np.array(direction) * u
@@ -141,8 +146,8 @@ def held_arms() -> None:
             ref = reference(spec, u)
             before = held_drag(old, current) @ direction if old is not None else math.nan
             ok &= abs(new / ref - 1) <= 0.2
-            print(f"   {name:12s} {u:.1f} m/s: sim {new:.4f} (main {before:.4f}), reference {ref:.4f} -> "
-                  f"sim/ref {new / ref:.3f} (main {before / ref:.2f})")
+            print(f"   {name:12s} {u:.1f} m/s: sim {new:.4f} (before {before:.4f}), reference {ref:.4f} -> "
+                  f"sim/ref {new / ref:.3f} (before {before / ref:.2f})")
         print(f"   target within 20 %: {verdict(ok)}")
 
 
@@ -171,7 +176,7 @@ def trailing_arm() -> None:
         cross += 0.5 * spec.medium.density * sphere_drag(re(spec.medium, u, 2 * radius)) * math.pi * radius**2 * u * flow
         tip = sim.tip_pose()[0] - np.array(spec.base.position)
         lean = math.degrees(math.atan2(tip[0], -tip[2]))
-        old = main_model("spatial-2seg")
+        old = model_before("spatial-2seg")
         before = math.nan
         if old is not None:
             old.opt.wind[:] = flow
@@ -181,7 +186,7 @@ def trailing_arm() -> None:
             mujoco.mj_forward(old, od)
             before = fluid_force(old, od)[2]
         ok &= force[2] > 0 and abs(force[2] / cross[2] - 1) <= 0.3
-        print(f"   {u:.1f} m/s: tip {lean:.1f} deg downstream; sim Fz {force[2]:+.4f} (main {before:+.4f}), cross-flow "
+        print(f"   {u:.1f} m/s: tip {lean:.1f} deg downstream; sim Fz {force[2]:+.4f} (before {before:+.4f}), cross-flow "
               f"on the simulated shape {cross[2]:+.4f} -> {force[2] / cross[2]:.3f}; drag {force[0]:.4f} (cross-flow "
               f"{cross[0]:.4f})")
     print(f"   target (up, within 30 % of the cross-flow principle): {verdict(ok)}")
@@ -276,26 +281,58 @@ def free_decay() -> None:
           f"{verdict(abs(sim_peaks[2] / peaks['the model' + chr(39) + 's inertia, m_A at the COM'][2] - 1) < 0.05)}")
 
 
+def pressurized(spec, pressure: float, inflation_in_dynamics: bool = False) -> tuple[float, float, np.ndarray, np.ndarray]:
+    """One actuator of each segment at `pressure`, settled: (change of the mount's vertical force,
+    rho g of the volume gained by the actuators measured on the plates, rest tip, tip). With
+    `inflation_in_dynamics`, the arm also feels that buoyancy (applied at every routing site,
+    refreshed twice from the settled shape), and the reading leaves out the term that would
+    count it twice."""
+    sim = ArmSim(spec)
+    sim.settle(speed=1e-5, max_time=30)
+    rest, rest_tip = sim.base_wrench().force[2], sim.tip_pose()[0]
+    for i in range(spec.n_segments):
+        sim.set_pressure(i, 0, pressure)
+    sim.run(30.0)
+    sim.settle(speed=1e-5, max_time=60)
+    m, d = sim.model, sim.data
+    for _ in range(2 if inflation_in_dynamics else 0):
+        lifts = sim.inflation.volumes(sim.tendon_lengths() - sim.rest_lengths) * spec.medium.density * GRAVITY
+        d.qfrc_applied[:] = 0.0
+        sites = iter(sim.routing_sites)
+        actuators = [seg for seg in spec.segments for _ in range(seg.n_actuators)]  # model order
+        for lift, seg in zip(lifts, actuators):
+            for _ in range(seg.plates):
+                site = next(sites)
+                mujoco.mj_applyFT(m, d, np.array([0.0, 0.0, lift / seg.plates]), np.zeros(3),
+                                  np.array(d.site_xpos[site]), int(m.site_bodyid[site]), d.qfrc_applied)
+        sim.run(30.0)
+        sim.settle(speed=1e-5, max_time=60)
+    change = sim.base_wrench().force[2] - rest
+    if inflation_in_dynamics:
+        change -= sim.inflation_buoyancy().force[2]
+    volume = sim.inflation.volumes(sim.measured_lengths() - sim.rest_lengths).sum()
+    return change, spec.medium.density * GRAVITY * volume, rest_tip, sim.tip_pose()[0]
+
+
 def pressurized_buoyancy() -> None:
-    print("6. net buoyancy of the pressurized spatial arm (one chamber of each segment, settled):")
-    spec = load_arm("spatial-2seg")
-    for pressure in (45e3, 90e3):
-        sim = ArmSim(spec)
-        sim.settle(max_time=30)
-        rest_force, rest_lengths = sim.base_wrench().force[2], sim.tendon_lengths()
-        for i in range(spec.n_segments):
-            sim.set_pressure(i, 0, pressure)
-        sim.run(5.0)
-        sim.settle(speed=1e-4, max_time=60)
-        change = sim.base_wrench().force[2] - rest_force
-        bore = math.pi * (spec.segments[0].actuator.inner_diameter / 2) ** 2
-        volume = bore * np.sum(sim.tendon_lengths() - rest_lengths)
-        expected = spec.medium.density * GRAVITY * volume
-        print(f"   {pressure / 1e3:.0f} kPa: chambers' volume {volume * 1e6:+.2f} cm^3 (bore x the simulated lengths) -> "
-              f"buoyancy {expected:+.4f} N; the mount's vertical force changes by {change:+.5f} N: "
-              f"{verdict(abs(change - expected) < 0.1 * abs(expected))}")
-    print("   MuJoCo has no element whose force follows another element's length or pressure and acts on the "
-          "world (docs/hydrodynamics.md): the buoyancy of the chambers' inflation is not in the step")
+    print("6. net buoyancy of a pressurized arm (one actuator of each segment, settled) against rho g of the volume "
+          "its actuators gained, their lengths measured on the plates (mjsoft.spec.actuator.volume_change):")
+    for name, pressures in (("spatial-2seg", (45e3, 90e3)), ("80-65-50", (6 * PSI, 12 * PSI))):
+        spec = load_arm(name)
+        for pressure in pressures:
+            change, expected, _, _ = pressurized(spec, pressure)
+            print(f"   {name} at {pressure / 1e3:.1f} kPa: volume {expected / (spec.medium.density * GRAVITY) * 1e6:+.2f} "
+                  f"cm^3 -> buoyancy {expected:+.4f} N; the mount's vertical force changes by {change:+.4f} N "
+                  f"(ratio {change / expected:.3f}): within 10 %: {verdict(abs(change / expected - 1) < 0.1)}")
+    print("   the arm's motion does not feel it (the reading adds it, mjsoft.sim.wrench.InflationBuoyancy); applied to "
+          "the arm as well, at the rating:")
+    for name in ("spatial-2seg", "80-65-50"):
+        spec = load_arm(name)
+        rating = spec.segments[0].actuator.pressure_rating
+        _, _, rest_tip, tip = pressurized(spec, rating)
+        _, _, _, tip_felt = pressurized(spec, rating, inflation_in_dynamics=True)
+        print(f"   {name}: the tip moves {np.linalg.norm(tip_felt - tip) * 1e3:.2f} mm of its "
+              f"{np.linalg.norm(tip - rest_tip) * 1e3:.0f} mm travel")
 
 
 def sweep_controls(model, timestep):
@@ -311,9 +348,9 @@ def speed(rounds: int) -> None:
           "2,000 steps of the base-segment sweep):")
     spec = load_arm("80-65-50")
     models = {"new": arm_model(spec)}
-    old = main_model("80-65-50")
+    old = model_before("80-65-50")
     if old is not None:
-        models["main"] = old
+        models["before"] = old
     datas = {k: mujoco.MjData(m) for k, m in models.items()}
     ctrl = sweep_controls(models["new"], 0.008)
     per_step = {k: [] for k in models}
@@ -331,41 +368,49 @@ def speed(rounds: int) -> None:
         print(f"   {k:5s}: {np.median(v) * 1e6:.1f} us/step (quartiles {np.percentile(v, 25) * 1e6:.1f}-"
               f"{np.percentile(v, 75) * 1e6:.1f}, best {v.min() * 1e6:.1f}) -> real-time factor "
               f"{0.008 / np.median(v):.0f} (best {0.008 / v.min():.0f})")
-    if "main" in per_step:
-        print(f"   new/main, median of the paired ratios: {np.median(np.array(per_step['new']) / per_step['main']):.3f}")
+    if "before" in per_step:
+        print(f"   new/before, median of the paired ratios: {np.median(np.array(per_step['new']) / per_step['before']):.3f}")
     rtf = 0.008 / np.median(per_step["new"])
     print(f"   target RTF >= 250 (stretch 350): {verdict(rtf >= 250)}{' (stretch met)' if rtf >= 350 else ''}")
-    # Accuracy: the whole sweep against a tenth of the step.
-    tips = {}
+    # Accuracy: the whole sweep against a tenth of the step, the tip compared at every 8 ms instant.
+    tips, ends = {}, {}
     for dt in (0.008, 0.0008):
         s = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=dt))
         sim = ArmSim(s)
-        for u in sweep_controls(sim.model, dt):
+        every = int(round(0.008 / dt))
+        path = []
+        for k, u in enumerate(sweep_controls(sim.model, dt), start=1):
             sim.data.ctrl[:] = u
             mujoco.mj_step(sim.model, sim.data)
+            if k % every == 0:
+                path.append(sim.tip_pose()[0])
         sim.check_stable()
-        tips[dt] = (sim.tip_pose()[0], sim.curvatures())
-    tip_err = np.linalg.norm(tips[0.008][0] - tips[0.0008][0])
-    travel = np.linalg.norm(tips[0.0008][0] - (np.array(spec.base.position) - [0, 0, spec.rest_length]))
-    kappa_err = np.max(np.abs(tips[0.008][1] - tips[0.0008][1])) / np.max(np.abs(tips[0.0008][1]))
-    print(f"   end of the sweep, 8 ms against 0.8 ms: tip {tip_err * 1e3:.3f} mm ({tip_err / travel * 100:.3f} % of its "
-          f"{travel * 1e3:.0f} mm travel), curvature {kappa_err * 100:.4f} %: target < 2 %: "
-          f"{verdict(tip_err / travel < 0.02)}")
+        tips[dt], ends[dt] = np.array(path), sim.curvatures()
+    n = min(len(tips[0.008]), len(tips[0.0008]))
+    errors = np.linalg.norm(tips[0.008][:n] - tips[0.0008][:n], axis=1)
+    travel = np.linalg.norm(tips[0.0008][-1] - (np.array(spec.base.position) - [0, 0, spec.rest_length]))
+    kappa_err = np.max(np.abs(ends[0.008] - ends[0.0008])) / np.max(np.abs(ends[0.0008]))
+    print(f"   the sweep at 8 ms against 0.8 ms: tip error largest {errors.max() * 1e3:.3f} mm "
+          f"({errors.max() / travel * 100:.3f} % of its {travel * 1e3:.0f} mm travel), at the end {errors[-1] * 1e3:.3f} mm; "
+          f"curvature at the end {kappa_err * 100:.4f} %: target < 2 %: {verdict(errors.max() / travel < 0.02)}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--rounds", type=int, default=9, help="paired rounds of the speed measurement")
+    parser.add_argument("--only", type=int, nargs="*", help="run only these checks (1-7)")
     args = parser.parse_args()
     try:
         load = " ".join(Path("/proc/loadavg").read_text().split()[:3])
     except OSError:
         load = "?"
     print(f"MuJoCo {mujoco.__version__}; load average {load}; round hull factor {ROUND_HULL_FACTOR:.4f}\n")
-    for check in (held_arms, trailing_arm, inclined_cylinder, added_mass, free_decay, pressurized_buoyancy):
-        check()
-        print()
-    speed(args.rounds)
+    checks = (held_arms, trailing_arm, inclined_cylinder, added_mass, free_decay, pressurized_buoyancy,
+              lambda: speed(args.rounds))
+    for number, check in enumerate(checks, start=1):
+        if not args.only or number in args.only:
+            check()
+            print()
 
 
 if __name__ == "__main__":

@@ -228,11 +228,15 @@ def test_soft_arm_at_rest_reads_weight_less_buoyancy():
     sim.reset()
     sim.settle(speed=1e-7, max_time=60)
     wrench = sim.base_wrench()
-    net = (total_mass(spec) - spec.medium.density * total_volume(spec)) * GRAVITY
-    assert wrench.force == pytest.approx([0, 0, -net], abs=1e-4 * abs(net))
+    # The arm is lighter than water: hanging, it is squeezed, and its chambers, 15 um shorter, lose
+    # 0.05 cm^3 (mjsoft.spec.actuator.volume_change), which the reading counts.
+    squeezed = sim.inflation.volumes(sim.measured_lengths() - sim.rest_lengths).sum()
+    net = (total_mass(spec) - spec.medium.density * (total_volume(spec) + squeezed)) * GRAVITY
+    assert squeezed < 0 and wrench.force == pytest.approx([0, 0, -net], abs=1e-4 * abs(net))
     static = static_wrench(sim.model, sim.data, np.array(spec.base.position))
-    assert wrench.force == pytest.approx(static.force, abs=1e-4 * abs(net))
-    assert wrench.torque == pytest.approx(static.torque, abs=1e-7)
+    lift = sim.inflation_buoyancy()
+    assert wrench.force == pytest.approx(static.force + lift.force, abs=1e-4 * abs(net))
+    assert wrench.torque == pytest.approx(static.torque + lift.torque, abs=1e-7)
 
 
 def test_moving_soft_arm_base_wrench_is_its_momentum_change():

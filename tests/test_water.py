@@ -25,6 +25,7 @@ from mjsoft.build.fluid import (
 from mjsoft.build.names import BASE_JOINT
 from mjsoft.experiments.hydro import RIGID_HINGE, RIGID_LINK, RigidArmSim, RigidArmSpec, StrokeTask
 from mjsoft.sim.arm_sim import ArmSim
+from mjsoft.spec.actuator import pressure_force, volume_change
 from mjsoft.spec.units import GRAVITY
 
 SPATIAL = "spatial-2seg"
@@ -180,3 +181,41 @@ def test_free_decay_of_a_rigid_pendulum_in_still_water_follows_morison():
     assert len(sim_peaks) >= 3 and len(est_peaks) >= 3
     assert est_peaks[2] < 0.8 * start  # the drag matters: a real decay
     assert sim_peaks[2] == pytest.approx(est_peaks[2], rel=0.05)
+
+
+def test_a_mckibben_tube_s_volume_is_the_integral_of_its_force_law():
+    # Virtual work: F_P = P dV/dl. The contracting tube gains volume as it shortens, most where its
+    # force vanishes (e = -e0); the extending chamber gains its bore times its extension.
+    tube = reference("80-65-50").segments[0]
+    act, l0 = tube.actuator, tube.length
+    e, h = np.linspace(-0.35, 0.1, 10), 1e-7
+    slope = (volume_change(e + h, act, l0) - volume_change(e - h, act, l0)) / (2 * h * l0)
+    np.testing.assert_allclose(1e4 * slope, pressure_force(e, 1e4, act), rtol=1e-6, atol=1e-12)
+    grid = np.linspace(-0.6, 0.0, 601)
+    assert grid[np.argmax(volume_change(grid, act, l0))] == pytest.approx(-act.zero_force_strain, abs=1e-3)
+    chamber = reference(SPATIAL).segments[0]
+    bore = math.pi * chamber.actuator.inner_diameter**2 / 4
+    assert volume_change(0.1, chamber.actuator, chamber.length) == pytest.approx(bore * 0.1 * chamber.length)
+
+
+@pytest.mark.parametrize("arm", [SPATIAL, "80-65-50"])
+def test_a_pressurized_arm_weighs_less_by_the_water_its_actuators_displace(arm):
+    # One actuator of each segment at its rating, settled: the mount's vertical force changes by
+    # rho g of the volume gained, each actuator's from its length measured on the plates
+    # (ArmSim.measured_lengths), not from the model's fixed tendon.
+    spec = reference(arm)
+    sim = ArmSim(spec)
+    sim.settle(speed=1e-5, max_time=30)
+    rest_force = sim.base_wrench().force[2]
+    for i, seg in enumerate(spec.segments):
+        sim.set_pressure(i, 0, seg.actuator.pressure_rating)
+    sim.run(30.0)  # the slowest swing in water takes about this long to die down
+    sim.settle(speed=1e-5, max_time=60)
+    # The volume law (tested above) on those lengths.
+    gained = sim.inflation.volumes(sim.measured_lengths() - sim.rest_lengths).sum()
+    lift = spec.medium.density * GRAVITY * gained
+    assert lift > 0.005  # N: the pressurized actuators displace more water (cm^3 of it)
+    # The model's actuators follow its chain of plates on hinged half-links, which is longer than
+    # the arc through the plates by h theta^2 / 12 per interval of length h bent by theta: 0.2 mm
+    # a segment on the spatial arm bent 50 degrees, 5 % of its chambers' gain (1 % on 80-65-50).
+    assert sim.base_wrench().force[2] - rest_force == pytest.approx(lift, rel=0.08 if arm == SPATIAL else 0.03)

@@ -37,6 +37,7 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
     m, d = sim.model, sim.data
     n = len(rows)
     sites = np.empty((n, len(sim.marker_sites), 3))
+    routes = np.empty((n, len(sim.routing_sites), 3))
     mats = np.empty((n, len(sim.first_marker_sites), 9))
     mount, base_mat, base_pos = np.empty((n, 6)), np.empty((n, 9)), np.empty((n, 3))
     length, tip, tip_quat = np.empty((n, len(sim.tendon_lengths()))), np.empty((n, 3)), np.empty((n, 4))
@@ -56,6 +57,7 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
         mujoco.mj_forward(m, d)
         warmstart = d.qacc.copy()
         sites[k] = d.site_xpos[sim.marker_sites]
+        routes[k] = d.site_xpos[sim.routing_sites]
         mats[k] = d.site_xmat[sim.first_marker_sites]
         mount[k] = sim.mount_generalized_force()
         base_mat[k], base_pos[k] = d.xmat[sim._base_body], d.xpos[sim._base_body]
@@ -66,7 +68,10 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
         ctrl[k], act[k] = d.ctrl, d.act
     time = states.time[rows]
     shapes = shapes_from_sites(spec, sites, mats)
-    force, torque = mount_wrench(mount, base_mat, base_pos, np.array(spec.base.position, dtype=float))
+    at = np.array(spec.base.position, dtype=float)
+    force, torque = mount_wrench(mount, base_mat, base_pos, at)
+    lift, moment = sim.inflation.wrench(length - sim.rest_lengths, routes, at)  # as ArmSim.base_wrench
+    force, torque = force + lift, torque + moment
     out = {
         "/actuators/command": {"time": time, "pressure": ctrl},
         "/actuators/pressure": {"time": time, "pressure": act},

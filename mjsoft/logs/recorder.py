@@ -434,6 +434,8 @@ class Recorder:
             # force less its own inertial force (mjsoft.sim.wrench.mount_generalized_force).
             generalized = spring + damper - self._armature * qacc
             force, torque = mount_wrench(generalized, base_mat[:, 0], body_pos[:, self._base - 1], self._mount)
+            lift, moment = self.sim.inflation.wrench(length, sites[:, a:b], self._mount)  # as ArmSim.base_wrench
+            force, torque = force + lift, torque + moment
         tip_quat = np.empty((len(time), 4))
         for i, mat in enumerate(mats[:, -1]):
             mujoco.mju_mat2Quat(tip_quat[i], mat)

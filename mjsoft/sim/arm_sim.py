@@ -20,8 +20,9 @@ import numpy as np
 from mjsoft.build.generator import arm_model
 from mjsoft.build.names import BASE_BODY, TIP_SITE, actuator_name, pressure_tendon_name, site_name
 from mjsoft.errors import MjsoftError
+from mjsoft.sim.curvature import fibre_length
 from mjsoft.sim.curvature import segment_shapes as fit_segment_shapes
-from mjsoft.sim.wrench import Wrench, base_dofs, base_wrench, mount_generalized_force
+from mjsoft.sim.wrench import InflationBuoyancy, Wrench, base_dofs, base_wrench, mount_generalized_force
 from mjsoft.spec.arm import ArmSpec
 
 
@@ -73,6 +74,11 @@ class ArmSim:
         self._mount = np.array(spec.base.position, dtype=float)
         self.marker_sites = np.concatenate(self._markers)  # every plate centre, segment by segment
         self.first_marker_sites = np.array([ids[0] for ids in self._markers])
+        # Every actuator's routing sites, actuator by actuator, plate by plate (InflationBuoyancy).
+        self.routing_sites = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, site_name(i, j, k))
+                                       for i, seg in enumerate(spec.segments) for k in range(seg.n_actuators)
+                                       for j in range(seg.plates)])
+        self.inflation = InflationBuoyancy.of(spec, m)
         self._fresh_time = None
         self.reset()
 
@@ -206,6 +212,21 @@ class ArmSim:
         ids = [t for seg in self._tendons for t in seg]
         return self.rest_lengths + self.data.ten_length[ids]
 
+    def measured_lengths(self) -> np.ndarray:
+        """Every actuator's length as measured on the plates, model order: its fibre of its
+        segment's fitted arc (mjsoft.sim.curvature.fibre_length), where tendon_lengths is the
+        model's own (its chain of plates on hinged half-links: longer by h theta^2 / 12 for an
+        interval h bent by theta)."""
+        self.refresh()
+        routes, centres = self.data.site_xpos[self.routing_sites], self.data.site_xpos[self.marker_sites]
+        out, k, c = [], 0, 0
+        for seg, arc in zip(self.spec.segments, self.arc_lengths()):
+            for _ in range(seg.n_actuators):
+                out.append(fibre_length(routes[k:k + seg.plates], centres[c:c + seg.plates], arc))
+                k += seg.plates
+            c += seg.plates
+        return np.array(out)
+
     def plate_positions(self, segment: int, frame: str = "world") -> np.ndarray:
         """(plates, 3) plate centres, in world or in the segment's first-plate frame."""
         self.refresh()
@@ -241,9 +262,22 @@ class ArmSim:
         return np.array(self.data.site_xpos[self._tip]), np.array(self.data.site_xmat[self._tip]).reshape(3, 3)
 
     def base_wrench(self) -> Wrench:
-        """Wrench the arm exerts on its mount: everything the mount holds, fluid and buoyancy included."""
+        """Wrench the arm exerts on its mount: everything the mount holds, fluid and buoyancy
+        included, the buoyancy of the actuators' inflation too (inflation_buoyancy)."""
         self.refresh()
-        return base_wrench(self.model, self.data, self._base_body, self._mount)
+        held = base_wrench(self.model, self.data, self._base_body, self._mount)
+        lift = self.inflation_buoyancy()
+        return Wrench(force=held.force + lift.force, torque=held.torque + lift.torque)
+
+    def inflation_buoyancy(self) -> Wrench:
+        """What the buoyancy of the actuators' inflation adds to the base wrench (InflationBuoyancy):
+        rho g of the volume they gained from rest, upward on the mount. The arm's motion does not
+        feel it (mjsoft.sim.wrench)."""
+        self.refresh()
+        ids = [t for seg in self._tendons for t in seg]
+        force, torque = self.inflation.wrench(self.data.ten_length[ids], self.data.site_xpos[self.routing_sites],
+                                              self._mount)
+        return Wrench(force=force, torque=torque)
 
     def mount_generalized_force(self) -> np.ndarray:
         """What the mount passes on to the arm, on the base's six free-joint dofs (see mount_wrench)."""

@@ -144,3 +144,14 @@ def segment_shapes(points: list[np.ndarray], layouts: list[str],
         if arc_lengths:
             arc[..., members] = arc_length(stacked, np.abs(kappa))
     return curvature, arc if arc_lengths else None, plane
+
+
+def fibre_length(fibre: np.ndarray, centre: np.ndarray, centre_arc: np.ndarray) -> np.ndarray:
+    """Length of a fibre of a bent segment (an actuator along its routing points), from the
+    points it passes on each plate (..., n, 3), the plate centres (..., n, 3) and the arc length
+    of the centre line (e.g. from segment_shapes): the arc times the ratio of the two polylines,
+    exact for an arc, since chords and arcs scale alike with the radius."""
+    def polyline(points):
+        return np.sum(np.linalg.norm(np.diff(points, axis=-2), axis=-1), axis=-1)
+
+    return np.asarray(centre_arc) * polyline(np.asarray(fibre)) / polyline(np.asarray(centre))

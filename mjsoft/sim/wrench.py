@@ -4,6 +4,10 @@ The base is a free body held at the mount point by a stiff spring and damper on 
 (mjsoft.build.generator.add_mounted_base); the wrench is the force of that spring and damper
 less the mount's own inertial force, so it includes buoyancy and fluid loads (a force sensor
 reads cfrc_int, which leaves them out).
+
+The buoyancy of the chambers' inflation (InflationBuoyancy) is the one load the reading adds
+to that force: MuJoCo has no element whose force on the world follows another element's length,
+so the arm's motion does not feel it (docs/hydrodynamics.md measures what that leaves out).
 """
 
 from __future__ import annotations
@@ -12,6 +16,9 @@ from dataclasses import dataclass
 
 import mujoco
 import numpy as np
+
+from mjsoft.spec.actuator import volume_change
+from mjsoft.spec.arm import ArmSpec
 
 
 @dataclass(frozen=True)
@@ -61,3 +68,43 @@ def mount_wrench(generalized: np.ndarray, base_xmat: np.ndarray, base_xpos: np.n
     lever = base_xpos - mount
     torque_on_arm = torque_on_arm + np.cross(lever, force_on_arm)
     return -force_on_arm, -torque_on_arm
+
+
+@dataclass(frozen=True)
+class InflationBuoyancy:
+    """rho g dV of every actuator's inflation (mjsoft.spec.actuator.volume_change), on the mount.
+
+    The arm's bodies carry the buoyancy of their volume at rest (gravcomp, mjsoft.build.generator);
+    this is its change as the actuators' lengths change with pressure and load. Each actuator's
+    share acts opposite gravity at the mean of its routing sites (the centroid of its chamber or
+    tube). Batches alike: leading axes of `changes` and `routes` are rows.
+    """
+
+    spec: ArmSpec
+    density: float  # of the medium, kg/m^3
+    gravity: np.ndarray  # (3,) m/s^2, world
+
+    @classmethod
+    def of(cls, spec: ArmSpec, model: mujoco.MjModel) -> "InflationBuoyancy":
+        return cls(spec, float(spec.medium.density), np.array(model.opt.gravity, dtype=float))
+
+    def volumes(self, changes: np.ndarray) -> np.ndarray:
+        """(..., n_actuators) volume gained (m^3) by each actuator, model order, from its change of
+        length (m: its fixed tendon's length)."""
+        changes = np.asarray(changes, dtype=float)
+        out, k = [], 0
+        for seg in self.spec.segments:
+            for _ in range(seg.n_actuators):
+                out.append(volume_change(changes[..., k] / seg.length, seg.actuator, seg.length))
+                k += 1
+        return np.stack(out, axis=-1)
+
+    def wrench(self, changes: np.ndarray, routes: np.ndarray, mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(force, torque about `mount`) that the buoyancy of the inflation adds to the arm's pull
+        on its mount. `routes` (..., n, 3): every actuator's routing sites (world), actuator by
+        actuator in model order, plate by plate (mjsoft.build.names.site_name(i, j, k))."""
+        routes = np.asarray(routes, dtype=float)
+        lift = self.volumes(changes)[..., None] * (-self.density * self.gravity)  # (..., n_actuators, 3)
+        bounds = np.cumsum([0] + [seg.plates for seg in self.spec.segments for _ in range(seg.n_actuators)])
+        centres = np.stack([routes[..., a:b, :].mean(axis=-2) for a, b in zip(bounds[:-1], bounds[1:])], axis=-2)
+        return lift.sum(axis=-2), np.cross(centres - mount, lift).sum(axis=-2)

@@ -1,4 +1,5 @@
-"""The actuator characterization: pressure force and passive force as functions of strain.
+"""The actuator characterization: pressure force and passive force as functions of strain, and
+the inner volume they imply (volume_change: the buoyancy of inflation).
 
 One definition, read by the MJCF generator (as MuJoCo's affine actuator gain and the joint
 stiffness) and by the quasistatic model, so that the two differ only by what the model leaves
@@ -6,6 +7,8 @@ out. Sign convention: positive force extends the actuator; strain e = l / l0 - 1
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -38,3 +41,21 @@ def gain_parameters(act: ActuatorSpec, rest_length: float) -> list[float]:
     """
     s, a, e0 = act.sign, act.effective_area, act.zero_force_strain
     return [s * a, -a / (e0 * rest_length), 0.0]
+
+
+def volume_change(strain, act: ActuatorSpec, rest_length: float):
+    """Change of an actuator's inner volume (m^3) from rest at strain e = l / l0 - 1.
+
+    Extending (a chamber in the body, reinforced against ballooning): its bore, the spec's
+    inner_diameter, does not change, so dV = pi r^2 e l0. (The force's fall-off towards e0 is the
+    reinforcement taking up load, not a narrower bore.)
+    Contracting (a McKibben tube in its sheath): by virtual work the pressure force is
+    F_P = P dV/dl (Chou and Hannaford 1996), so the spec's force law is the derivative of the
+    volume: dV = integral of F_P / P dl = -A l0 (e + e^2 / (2 e0)): the tube balloons as it
+    shortens, most at e = -e0 where its force vanishes. Ballooning at a fixed length (work stored
+    in the wall) is in neither characterization and not here.
+    """
+    e = np.asarray(strain)
+    if act.kind == "extending":
+        return math.pi * (act.inner_diameter / 2.0) ** 2 * rest_length * e
+    return act.effective_area * rest_length * (-e - e**2 / (2.0 * act.zero_force_strain))

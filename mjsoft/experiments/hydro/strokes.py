@@ -17,6 +17,7 @@ from mjsoft.experiments.hydro.reading import PeakReading, Trial, static_wrench
 from mjsoft.experiments.hydro.task import StrokeTask
 from mjsoft.sim.arm_sim import ArmSim
 from mjsoft.sim.rollout import CommandTable, rollout
+from mjsoft.sim.wrench import Wrench
 from mjsoft.spec.arm import ArmSpec, SegmentSpec, SpecError, pointing_quat
 
 if TYPE_CHECKING:
@@ -231,7 +232,8 @@ def run_trial(spec: ArmSpec, calibration: StrokeCalibration, strokes: StrokeTask
     peak = [0.0]
 
     def read(j: int) -> None:  # after each step of the stroke cycles
-        reading.add(sim.base_wrench(), static_wrench(m, d, mount))
+        still, lift = static_wrench(m, d, mount), sim.inflation_buoyancy()  # both in the base wrench
+        reading.add(sim.base_wrench(), Wrench(still.force + lift.force, still.torque + lift.torque))
         offsets[j] = plane.direction @ (sim.tip_pose()[0] - rest)
         peak[0] = max(peak[0], float(np.max(d.act)))
 
