@@ -1,4 +1,5 @@
 import dataclasses
+import signal
 from pathlib import Path
 
 import pytest
@@ -27,3 +28,10 @@ def with_timestep(spec, timestep: float, integrator: str | None = None):
 def tmp_cwd(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     return tmp_path
+
+
+def default_sigint() -> None:
+    """preexec_fn of a subprocess a test interrupts with SIGINT: a shell starts a background job
+    (pytest ... &, nohup) with SIGINT ignored, a child inherits that, and Python installs its
+    KeyboardInterrupt handler only where SIGINT is at its default."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)

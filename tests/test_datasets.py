@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import default_sigint
 
 from mjsoft.cli import main
 from mjsoft.datasets import build_dataset, load_task, make_jobs, read_npz, stitch, stitch_plan, task_from_dict
@@ -278,14 +279,7 @@ def _start_build(task: Path, out: Path) -> subprocess.Popen:
     code = "import sys; from mjsoft.cli import main; sys.exit(main(sys.argv[1:]))"
     return subprocess.Popen([sys.executable, "-c", code, "dataset", str(task), "--out", str(out), "--no-progress",
                              "--workers", "2"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            start_new_session=True, preexec_fn=_default_sigint)
-
-
-def _default_sigint() -> None:
-    # A shell starts a background job (pytest ... &, nohup) with SIGINT ignored, and a child
-    # inherits that: the build would never see the Ctrl-C this test sends. Python installs its
-    # KeyboardInterrupt handler only where SIGINT is at its default.
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
+                            start_new_session=True, preexec_fn=default_sigint)
 
 
 @pytest.mark.parametrize("how", ["SIGKILL", "SIGINT"])

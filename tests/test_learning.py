@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from conftest import default_sigint
 
 from mjsoft.datasets import build_dataset, load_task, read_npz, write_npz
 from mjsoft.learning import (
@@ -209,7 +210,8 @@ def uninterrupted(smoke, tmp_path_factory):
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
 def test_training_killed_resumes_to_the_uninterrupted_weights(smoke, uninterrupted, tmp_path, sig):
     out = tmp_path / "cut"
-    proc = subprocess.Popen(_train_command(smoke, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc = subprocess.Popen(_train_command(smoke, out), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=default_sigint)
     deadline = time.monotonic() + 300
     while _epochs_saved(out) < 2 and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.005)
