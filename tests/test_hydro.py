@@ -599,11 +599,11 @@ def test_without_matplotlib_the_plot_is_skipped_and_asking_for_it_fails_up_front
     assert main(["experiment", "hydro", *quick_task, *QUICK, "--log", str(out)]) == 0
     assert "plot skipped: matplotlib" in capsys.readouterr().err
     assert (out / "results.json").exists() and not (out / "strokes.png").exists()
-    started = time.perf_counter()
+    started = time.process_time()  # CPU time: a loaded machine stretches the wall time of the refusal too
     assert main(["experiment", "hydro", *quick_task, *QUICK, "--no-log", "--plot", str(tmp_path / "p.png")]) == 2
     err = capsys.readouterr().err
     assert err.strip() == "mjsoft experiment: error: --plot: needs matplotlib, a dependency of mjsoft (pip install matplotlib)"
-    assert time.perf_counter() - started < 1.0  # refused before the calibration (seconds) started
+    assert time.process_time() - started < 1.0  # refused before the calibration (CPU seconds) started
 
 
 @pytest.mark.parametrize("args, message", [
@@ -637,11 +637,11 @@ def test_cli_hydro_bad_flags_are_one_line_and_exit_2(args, message, capsys):
 def test_an_empty_task_file_is_an_error_not_every_default(tmp_path, capsys):
     empty = tmp_path / "empty.toml"
     empty.write_text("# nothing yet\n")
-    started = time.perf_counter()
+    started = time.process_time()  # CPU: the machine's load stretches wall time
     assert main(["experiment", "hydro", "--task", str(empty), "--no-log"]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"mjsoft experiment: error: {empty}: holds no fields") and len(err.splitlines()) == 1
-    assert time.perf_counter() - started < 1.0
+    assert time.process_time() - started < 1.0
 
 
 def test_a_shipped_task_is_found_by_name():
@@ -655,11 +655,11 @@ def test_unwritable_outputs_fail_before_anything_is_simulated(tmp_path, capsys, 
     target = tmp_path / "a-file" if flag == "--log" else folder
     if flag == "--log":
         target.write_text("not a folder")
-    started = time.perf_counter()
+    started = time.process_time()  # CPU: the machine's load stretches wall time
     assert main(["experiment", "hydro", "--no-towing", flag, str(target)] + ([] if flag == "--log" else ["--no-log"])) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and f"{flag}: {target}" in err, err
-    assert time.perf_counter() - started < 1.0
+    assert time.process_time() - started < 1.0
     assert main(["experiment", "hydro", "--no-towing", "--log", str(folder)]) == 2
     assert "results.json: is a folder" in capsys.readouterr().err
     assert not list(tmp_path.rglob("*.tmp")) and not list(tmp_path.rglob("*.partial"))
