@@ -11,7 +11,8 @@ import mjsoft.envs as envs
 from mjsoft.envs import arena
 from mjsoft.envs.base import ActionError, environment
 from mjsoft.envs.episodes import run_episodes, summary
-from mjsoft.envs.tip_control import SpatialModel, chamber_pressures
+from mjsoft.envs.expert import make_policy
+from mjsoft.envs.tip_control import SpatialModel, TipController, chamber_pressures
 from mjsoft.errors import MjsoftError
 from mjsoft.logs import LogReader
 from mjsoft.logs.replay import check
@@ -54,6 +55,48 @@ def test_linear_statics_equal_chamber_statics():
         np.testing.assert_allclose(kappa[:, i], ref.curvature, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(length[:, i], ref.arc_length, rtol=1e-12)
         np.testing.assert_allclose(np.cos(phi[:, i] - ref.phi), 1.0, atol=1e-10)
+
+
+@pytest.mark.parametrize("arm, target", [("spatial-2seg", (0.03, -0.02, 0.36)), ("80-65-50", (-0.08, 0.0, 0.30))])
+def test_damping_moves_the_model_tool_against_its_velocity(arm, target):
+    """The damping term: the model's tool point displaced by -gain x the measured velocity (small,
+    unbounded case), on both the spatial (pressures) and the planar (curvatures) model."""
+    controller = TipController(load_arm(arm))
+    controller.pressures_for(np.array(target))
+    velocity = np.array([0.004, 0.0, -0.002]) if arm == "80-65-50" else np.array([0.004, -0.003, 0.002])
+    before = controller.pressures.copy()
+    moved = controller.damping_pressures(velocity) + before
+    q = controller.q.copy()
+    if controller.spatial:
+        shift = controller.model.tool(moved.reshape(2, 3))[:3] - controller.model.tool(before.reshape(2, 3))[:3]
+    else:  # the planar model's configuration is the curvature: compare through the solved one
+        controller.q = q + np.linalg.lstsq(controller.position_jacobian(), -controller.gains.damping
+                                           * (velocity @ controller.rotation), rcond=None)[0]
+        shift = controller.model.tool(controller.q)[:3] - controller.model.tool(q)[:3]
+        np.testing.assert_allclose(controller.model.feasible(controller.q)[0], moved, rtol=0.05, atol=20.0)
+    np.testing.assert_allclose(controller.rotation @ shift, -controller.gains.damping * velocity, atol=2e-5)
+
+
+def test_task_timestep_tracks_a_short_step():
+    """pick_place's 4 ms step against 1 ms on the same actions (approach and grasp): the tip and the
+    object follow the short step's run within 3 mm at every control instant."""
+    runs, actions = [], None
+    for dt in (envs.task_class("pick_place").default_timestep, 0.001):
+        task = envs.make_task("pick_place", seed=0, timestep=dt)
+        env = environment(task)
+        policy = make_policy("expert", task, env.action_spec())
+        task.seed_next_episode(1)
+        step, trace, taken = env.reset(), [], []
+        for k in range(200):  # 8 s: above the object, down onto it with suction, lifting
+            action = policy(step) if actions is None else actions[k]
+            taken.append(action)
+            step = env.step(action)
+            trace.append(np.r_[env.physics.tip_position(), env.physics.object_position()])
+        actions = actions or taken
+        runs.append(np.array(trace))
+    assert env.physics.model.opt.timestep == 0.001
+    error = np.abs(runs[0] - runs[1]).max()
+    assert error < 0.003, error
 
 
 # --- the scene ------------------------------------------------------------------------------------
@@ -146,6 +189,13 @@ def test_reach_expert_succeeds(tmp_path):
     out = summary(results)
     assert out["success_rate"] == 1.0
     assert all(0 < e["seconds_to_success"] < task.time_limit for e in out["episodes"])
+
+
+def test_pick_place_expert_succeeds_on_a_randomized_arm():
+    task = envs.make_task("pick_place", seed=0, randomize_arm=True)
+    (result,) = run_episodes(task, "expert", 1, seed=1001, log_dir=None)
+    assert result.success and result.seconds_to_success < task.time_limit
+    assert result.object_to_cup_m < arena.CupSpec().inner_radius
 
 
 def test_pick_place_log_replays_with_object_and_gripper(tmp_path):

@@ -38,11 +38,17 @@ def task_class(task_name: str):
 
 def make_task(task_name: str, arm: str | ArmSpec | None = None, medium: str = "water", seed=None,
               randomize_arm=False, **kwargs):
-    """The task object of `task_name` over `arm` (a reference arm name, a TOML path or an ArmSpec)."""
+    """The task object of `task_name` over `arm` (a reference arm name, a TOML path or an ArmSpec).
+
+    With the task's default arm the physics step is the task's `default_timestep` (checked for
+    that arm) unless `timestep=` says otherwise; any other arm keeps its spec's step.
+    """
     from mjsoft.spec.arm import MediumSpec
     from mjsoft.spec.reference import load_arm
 
     cls = task_class(task_name)
+    if arm is None and cls.default_timestep is not None:
+        kwargs.setdefault("timestep", cls.default_timestep)
     spec = arm if isinstance(arm, ArmSpec) else load_arm(arm or DEFAULT_ARMS[cls.name])
     if medium != spec.medium.kind:
         spec = spec.replace(medium=MediumSpec.named(medium))

@@ -14,6 +14,8 @@ at zero pressure for SETTLE_TIME before the first observation.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from dm_control.rl import control
 from dm_control.suite import base
@@ -42,10 +44,17 @@ class ArmTask(base.Task):
     time_limit = 10.0  # s
     has_gripper = False
     success_hold = 1.0  # s the success condition must hold
+    # The physics step the task's default arm is checked at (mjsoft.envs.make_task uses it for
+    # that arm; None: the arm's own). It may be longer than the arm's spec says where measured
+    # stable and as accurate against a 1 ms run (docs/envs.md, tests/test_envs.py).
+    default_timestep: float | None = None
 
     def __init__(self, spec: ArmSpec, *, randomize_arm: bool | Variation = False, seed=None,
-                 gripper: arena.GripperSpec = arena.GripperSpec()):
+                 gripper: arena.GripperSpec = arena.GripperSpec(), timestep: float | None = None):
+        """timestep: the physics step of every episode's scene (s; None: the arm spec's own)."""
         super().__init__(random=seed)
+        if timestep is not None and spec.simulation.timestep != timestep:
+            spec = spec.replace(simulation=dataclasses.replace(spec.simulation, timestep=float(timestep)))
         self.nominal = spec
         self.variation = (Variation() if randomize_arm is True else randomize_arm) or None
         self.gripper = gripper

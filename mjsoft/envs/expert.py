@@ -93,6 +93,8 @@ class _PlanFollower:
         self.suction = 0.0
         self.t = 0.0
         self.done = False
+        self.last_tool = None
+        self.velocity = np.zeros(3)
 
     def tool(self, obs) -> np.ndarray:
         return self.controller.tool_position(obs["tip_position"], obs["tip_orientation"].reshape(3, 3))
@@ -108,6 +110,13 @@ class _PlanFollower:
         return self.phases.pop(0) if self.phases else None
 
     def step(self, obs) -> None:
+        tool = self.tool(obs)
+        if self.last_tool is not None:
+            self.velocity = (tool - self.last_tool) / CONTROL_PERIOD
+        self.last_tool = tool
+        self._advance(obs, tool)
+
+    def _advance(self, obs, tool) -> None:
         if self.phase is None:
             phase = self.next_phase(obs)
             if phase is None:
@@ -126,17 +135,20 @@ class _PlanFollower:
         dwelt = self.t - phase.duration
         if phase.target is not None and dwelt > 0:
             self.dwell_steps += 1
-            error = np.linalg.norm(self.tool(obs) - phase.target)
+            error = np.linalg.norm(tool - phase.target)
             if dwelt >= phase.dwell and error <= phase.tolerance:
                 self.phase = None
-            elif self.dwell_steps % self.correct_every == 0:
-                self.controller.correct(phase.target, self.tool(obs), self.correct_every * CONTROL_PERIOD)
+            elif (self.dwell_steps % self.correct_every == 0
+                  and np.linalg.norm(self.velocity) < self.controller.gains.settled_speed):
+                # only at rest: an error read mid-swing would wind the offset up with the swing
+                self.controller.correct(phase.target, tool, self.correct_every * CONTROL_PERIOD)
                 phase.pressures = self.command = self.controller.pressures_for(phase.target, evaluations=8)
         if dwelt >= phase.max_dwell:
             self.phase = None
 
     def action(self) -> np.ndarray:
-        return np.clip(self.command / self.ratings, 0.0, 1.0)
+        damped = self.command + self.controller.damping_pressures(self.velocity)
+        return np.clip(damped / self.ratings, 0.0, 1.0)
 
 
 class ReachExpert(_PlanFollower):

@@ -47,6 +47,7 @@ class PickPlace(ArmTask):
     name = "pick_place"
     time_limit = 40.0
     has_gripper = True
+    default_timestep = 0.004  # s for spatial-2seg (its spec's own: 2 ms)
 
     def __init__(self, spec, **kwargs):
         super().__init__(spec, **kwargs)

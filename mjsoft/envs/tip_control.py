@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import least_squares
+from scipy.optimize import least_squares, lsq_linear
 
 from mjsoft.mechanics.chambers import ChamberStatics
 from mjsoft.mechanics.kinematics import PCCArm, arm_frame
@@ -164,6 +164,10 @@ class TipGains:
     bias_limit: float = 0.08  # m: largest correction of the model's target
     iterations: int = 30  # model evaluations allowed per solve (least squares, warm-started)
     tilt_weight: float = 0.05  # m per unit of tool-axis error: how much keeping the tool vertical counts
+    # s of measured tool velocity fed back against itself (active damping; 0: off). About
+    # 2 zeta / omega for the lowest bending mode in water (period about 2.4 s: zeta near 0.3).
+    damping: float = 0.2
+    settled_speed: float = 0.005  # m/s: the integral correction only acts below this tool speed
 
 
 class TipController:
@@ -200,6 +204,34 @@ class TipController:
         from the last solution (which this call updates)."""
         self.solve(self.to_arm(target_world) + self.bias, evaluations)
         return self.pressures.copy()
+
+    def position_jacobian(self, h: float = 1e-4) -> np.ndarray:
+        """(3, n): d tool position (arm frame) / d configuration, scaled, at the last solution."""
+        scale = self.model.scale()
+        x = self.q.reshape(-1) / scale.reshape(-1)
+        steps = np.eye(x.size) * h
+        tools = self.model.tool(((x + steps) * scale.reshape(-1)).reshape((x.size,) + scale.shape))
+        base = self.model.tool(self.q)
+        return ((tools[:, :3] - base[:3]) / h).T
+
+    def damping_pressures(self, velocity_world) -> np.ndarray:
+        """Pressures (Pa, actuator order) to add to the last solution's so that the model's tool
+        point moves against the measured tool velocity by `gains.damping` seconds of it.
+
+        The arm's lowest bending mode is lightly damped in water (docs/envs.md): fed back through
+        the model's Jacobian (bounded least squares: chambers only push, within their ratings),
+        this damps it, as a viscous term on the tool. Zero when the gain is 0.
+        """
+        if self.gains.damping <= 0:
+            return np.zeros_like(self.pressures)
+        v = np.asarray(velocity_world, dtype=float) @ self.rotation
+        scale = self.model.scale().reshape(-1)
+        lower, upper = self.model.bounds()
+        x = self.q.reshape(-1) / scale
+        dx = lsq_linear(self.position_jacobian(), -self.gains.damping * v,
+                        bounds=(lower / scale - x, upper / scale - x), method="bvls").x
+        moved = self.model.feasible(((x + dx) * scale).reshape(self.model.scale().shape))[0]
+        return moved - self.pressures
 
     def solve(self, goal_arm: np.ndarray, evaluations: int | None = None) -> None:
         """The model's configuration nearest the last one that puts its tool point at goal_arm.
