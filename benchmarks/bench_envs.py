@@ -20,9 +20,11 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
+import mujoco
 import numpy as np
 
 import mjsoft.envs as envs
+from mjsoft.envs import arena
 from mjsoft.envs.base import CONTROL_PERIOD, environment
 from mjsoft.envs.episodes import run_episodes, summary
 from mjsoft.envs.expert import make_policy
@@ -36,8 +38,10 @@ def success(task_name: str, episodes: int, seed: int) -> dict:
     return out
 
 
-def step_speed(steps: int, seed: int = 0, rounds: int = 3) -> list[float]:
-    """CPU seconds per environment step of pick_place under the expert's recorded actions."""
+def step_speed(steps: int, seed: int = 0, rounds: int = 3) -> tuple[list[float], list[float]]:
+    """CPU seconds per environment step of pick_place under the expert's recorded actions, and
+    per control period of MuJoCo alone (mj_step on the same controls from the same state): the
+    difference is the Python of a step (the rollout loop, the task's checks, the observation)."""
     task = envs.make_task("pick_place", seed=seed)
     env = environment(task)
     policy = make_policy("expert", task, env.action_spec())
@@ -47,7 +51,7 @@ def step_speed(steps: int, seed: int = 0, rounds: int = 3) -> list[float]:
         action = policy(step)
         actions.append(action)
         step = env.step(action)
-    costs = []
+    costs, physics_costs = [], []
     for _ in range(rounds):
         task.seed_next_episode(seed)
         env.reset()
@@ -55,7 +59,19 @@ def step_speed(steps: int, seed: int = 0, rounds: int = 3) -> list[float]:
         for action in actions:
             env.step(action)
         costs.append((time.process_time() - start) / len(actions))
-    return costs
+        task.seed_next_episode(seed)
+        env.reset()
+        m, d = env.physics.arm.model, env.physics.arm.data
+        arm = env.physics.arm_actuators
+        suction = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, arena.SUCTION)
+        n = int(round(CONTROL_PERIOD / m.opt.timestep))
+        start = time.process_time()
+        for action in actions:
+            d.ctrl[arm] = np.clip(action[:-1], 0.0, 1.0) * env.physics.ratings
+            d.ctrl[suction] = action[-1]
+            mujoco.mj_step(m, d, nstep=n)
+        physics_costs.append((time.process_time() - start) / len(actions))
+    return costs, physics_costs
 
 
 def main() -> None:
@@ -66,10 +82,13 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1000)
     args = parser.parse_args()
 
-    costs = step_speed(args.speed_steps)
+    costs, physics_costs = step_speed(args.speed_steps)
     rtf = [CONTROL_PERIOD / c for c in costs]
     print(f"pick_place env step (40 ms, contacts on): {min(costs) * 1e3:.2f}-{max(costs) * 1e3:.2f} ms CPU, "
           f"real-time factor {min(rtf):.1f}-{max(rtf):.1f}x   [target >= 20x]")
+    share = [p / c for p, c in zip(physics_costs, costs)]
+    print(f"  of which MuJoCo alone (mj_step, same controls): {min(physics_costs) * 1e3:.2f}-"
+          f"{max(physics_costs) * 1e3:.2f} ms ({min(share) * 100:.0f}-{max(share) * 100:.0f} %); the rest is Python")
     for name, n in (("reach", args.episodes_reach), ("pick_place", args.episodes_pick)):
         if n <= 0:
             continue

@@ -132,11 +132,11 @@ class ArmTask(base.Task):
     # --- observations -------------------------------------------------------------------------
 
     def arm_observation(self, physics: ArmPhysics) -> dict:
-        rot = physics.tip_rotation()
+        tip, rot = physics.tip_pose()
         return {
             "pressures": physics.pressures() / physics.ratings,
             "curvatures": physics.curvature_vectors().reshape(-1),
-            "tip_position": physics.tip_position(),
+            "tip_position": tip,
             "tip_orientation": rot.reshape(-1),
         }
 

@@ -206,7 +206,7 @@ class PickPlaceExpert(_PlanFollower):
         carry_z = cup[2] + CUP.wall_height + 2 * OBJECT.half_height + pad + self.carry_clearance
         lifted = np.r_[obj[:2], max(top + pad + 0.015, carry_z)]
         above_cup = np.r_[cup[:2], carry_z]
-        phases = [_Phase("approach", above_obj, duration=2.0, dwell=0.4, max_dwell=4.0, tolerance=0.003),
+        phases = [_Phase("approach", above_obj, duration=2.0, dwell=0.4, max_dwell=8.0, tolerance=0.003),
                   _Phase("descend", on_obj, duration=1.2, dwell=0.8, max_dwell=0.8, suction=1.0),
                   _Phase("lift", lifted, duration=1.5, dwell=0.3, max_dwell=0.3)]
         for w in self.path:
@@ -218,7 +218,7 @@ class PickPlaceExpert(_PlanFollower):
         start = lifted if not self.path or isinstance(self.path[-1], Attitude) else np.asarray(self.path[-1])
         for point in arc_points(centre, start, above_cup, step=math.radians(40)):
             phases.append(_Phase("carry", point, duration=1.2))
-        phases += [_Phase("above cup", above_cup, duration=1.5, dwell=0.5, max_dwell=4.0, tolerance=0.004),
+        phases += [_Phase("above cup", above_cup, duration=1.5, dwell=0.5, max_dwell=8.0, tolerance=0.004),
                    _Phase("release", above_cup, duration=0.0, dwell=1.5, max_dwell=1.5, suction=0.0),
                    _Phase("retreat", pressures=np.zeros(self.n_arm), duration=2.0)]
         return phases

@@ -114,9 +114,13 @@ class ArmPhysics(mujoco.Physics):
 
     def curvature_vectors(self) -> np.ndarray:
         """(segments, 2): kappa (cos phi, sin phi), continuous through the straight segment."""
-        shapes = self.arm.segment_shapes()
+        shapes = self.arm.segment_shapes(arc_lengths=False)
         return np.stack([shapes.curvature * np.cos(shapes.bending_plane),
                          shapes.curvature * np.sin(shapes.bending_plane)], axis=-1)
+
+    def tip_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """Tip position (m, world) and rotation (3x3)."""
+        return self.arm.tip_pose()
 
     def tip_position(self) -> np.ndarray:
         return self.arm.tip_pose()[0]

@@ -56,6 +56,7 @@ class PickPlace(ArmTask):
         self.grasps = 0
         self._held_at = None
         self._slipped = False
+        self._touching = False
 
     def scene(self, spec, layout):
         return arena.task_mjspec(spec, layout, gripper=self.gripper, tank=self.tank, obj=OBJECT, cup=CUP)
@@ -70,6 +71,7 @@ class PickPlace(ArmTask):
                             cup_xy=(cx + rc * math.cos(b), cy + rc * math.sin(b)))
 
     def after_settle(self, physics) -> None:
+        self._touching = physics.pad_touches_object()
         self.slips = self.grasps = 0
         self._held_at = None  # object position in the pad frame when the grasp began
         self._slipped = False
@@ -81,7 +83,8 @@ class PickPlace(ArmTask):
         return rot.T @ (physics.object_position() - physics.pad_position())
 
     def after_step(self, physics) -> None:
-        touching = physics.pad_touches_object()
+        # read once per step: the success check and the observation use the same reading
+        self._touching = touching = physics.pad_touches_object()
         on = physics.suction() > 0.5
         self._slipped = False
         if self._held_at is None:
@@ -108,7 +111,7 @@ class PickPlace(ArmTask):
         obs["object_to_tip"] = physics.object_position() - tip
         obs["object_orientation"] = physics.object_quaternion()
         obs["cup_to_tip"] = physics.cup_position() - tip
-        obs["gripper"] = np.array([physics.suction(), float(physics.pad_touches_object()), float(self.holding),
+        obs["gripper"] = np.array([physics.suction(), float(self._touching), float(self.holding),
                                    float(self._slipped)])
         return obs
 
@@ -120,7 +123,7 @@ class PickPlace(ArmTask):
 
     def success_condition(self, physics) -> bool:
         return (self.in_cup(physics) and np.linalg.norm(physics.object_velocity()) < REST_SPEED
-                and not physics.pad_touches_object())
+                and not self._touching)
 
     def object_to_cup(self, physics) -> float:
         """Distance from the object's centre to the centre of the cup's floor at rest height (m)."""

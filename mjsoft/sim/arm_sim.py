@@ -217,11 +217,13 @@ class ArmSim:
         rot = self.data.site_xmat[ids[0]].reshape(3, 3)
         return (pts - origin) @ rot
 
-    def segment_shapes(self) -> SegmentShapes:
-        """Curvature, arc length and bending plane of every segment, fitted once from plate positions."""
+    def segment_shapes(self, arc_lengths: bool = True) -> SegmentShapes:
+        """Curvature, arc length and bending plane of every segment, fitted once from plate positions
+        (without `arc_lengths`, the arc lengths are None: shapes_from_sites)."""
         self.refresh()
         d = self.data
-        return shapes_from_sites(self.spec, d.site_xpos[self.marker_sites], d.site_xmat[self.first_marker_sites])
+        return shapes_from_sites(self.spec, d.site_xpos[self.marker_sites], d.site_xmat[self.first_marker_sites],
+                                 arc_lengths)
 
     def curvatures(self) -> np.ndarray:
         """Per-segment curvature (1/m) fitted from plate positions; signed for planar segments."""

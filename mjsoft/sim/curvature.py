@@ -107,7 +107,10 @@ def spatial_curvature(points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     # In-plane axes: u along the chord, w = normal x u.
     chord = pts[..., -1, :] - pts[..., 0, :]
     u = chord / np.maximum(np.linalg.norm(chord, axis=-1, keepdims=True), 1e-15)
-    w = np.cross(normal, u)
+    # normal x u, written out: np.cross costs more than the rest of an instant's fit (bit for bit the same)
+    w = np.stack([normal[..., 1] * u[..., 2] - normal[..., 2] * u[..., 1],
+                  normal[..., 2] * u[..., 0] - normal[..., 0] * u[..., 2],
+                  normal[..., 0] * u[..., 1] - normal[..., 1] * u[..., 0]], axis=-1)
     coords = np.stack([np.einsum("...ni,...i->...n", centred, u), np.einsum("...ni,...i->...n", centred, w)], -1)
     kappa = circle_curvature_2d(coords)
     # A constant-curvature arc leaving along z ends tilted towards its bending direction, so the
