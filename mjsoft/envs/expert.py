@@ -11,7 +11,9 @@ mjsoft.envs.tip_control.TipController (PCC inverse kinematics with 004's chamber
 
 - moves are minimum-jerk blends between the pressures of two solved tool positions (the arm's
   lowest bending mode is lightly damped in water: a step in pressure rings for seconds, a
-  smooth blend barely excites it);
+  smooth blend barely excites it), and the measured tool velocity is fed back against itself
+  through the model (TipController.damping_pressures) to damp that mode; the offset that
+  corrects the model is integrated only while the tool is at rest;
 - `ReachExpert`: one move to the target, then dwell with correction;
 - `PickPlaceExpert`: 004's grasping loop (section 3.3): above the object, down onto it with
   the suction on, lift, along `path` (waypoints as tool positions or as 004's attitudes

@@ -12,7 +12,8 @@
 least squares on the PCC model's Jacobian, a few iterations per decision from the last
 solution, towards the target plus an offset `bias` integrated from the *measured* tool
 position. The models leave out gravity, buoyancy and load (a 1-2 cm tip error on these arms,
-docs/kinematics.md); the integral term takes that error out at rest.
+docs/kinematics.md); the integral term takes that error out at rest. `damping_pressures` adds
+a viscous term on the measured tool velocity, through the same model.
 """
 
 from __future__ import annotations
@@ -165,7 +166,7 @@ class TipGains:
     iterations: int = 30  # model evaluations allowed per solve (least squares, warm-started)
     tilt_weight: float = 0.05  # m per unit of tool-axis error: how much keeping the tool vertical counts
     # s of measured tool velocity fed back against itself (active damping; 0: off). About
-    # 2 zeta / omega for the lowest bending mode in water (period about 2.4 s: zeta near 0.3).
+    # 2 zeta / omega for the lowest bending mode in water (period about 2.4 s: zeta about 0.25 added).
     damping: float = 0.2
     settled_speed: float = 0.005  # m/s: the integral correction only acts below this tool speed
 
