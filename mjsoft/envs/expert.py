@@ -11,7 +11,9 @@ mjsoft.envs.tip_control.TipController (PCC inverse kinematics with 004's chamber
 
 - moves are minimum-jerk blends between the pressures of two solved tool positions (the arm's
   lowest bending mode is lightly damped in water: a step in pressure rings for seconds, a
-  smooth blend barely excites it);
+  smooth blend barely excites it), and the measured tool velocity is fed back against itself
+  through the model (TipController.damping_pressures) to damp that mode; the offset that
+  corrects the model is integrated only while the tool is at rest;
 - `ReachExpert`: one move to the target, then dwell with correction;
 - `PickPlaceExpert`: 004's grasping loop (section 3.3): above the object, down onto it with
   the suction on, lift, along `path` (waypoints as tool positions or as 004's attitudes
@@ -93,6 +95,8 @@ class _PlanFollower:
         self.suction = 0.0
         self.t = 0.0
         self.done = False
+        self.last_tool = None
+        self.velocity = np.zeros(3)
 
     def tool(self, obs) -> np.ndarray:
         return self.controller.tool_position(obs["tip_position"], obs["tip_orientation"].reshape(3, 3))
@@ -108,6 +112,13 @@ class _PlanFollower:
         return self.phases.pop(0) if self.phases else None
 
     def step(self, obs) -> None:
+        tool = self.tool(obs)
+        if self.last_tool is not None:
+            self.velocity = (tool - self.last_tool) / CONTROL_PERIOD
+        self.last_tool = tool
+        self._advance(obs, tool)
+
+    def _advance(self, obs, tool) -> None:
         if self.phase is None:
             phase = self.next_phase(obs)
             if phase is None:
@@ -126,17 +137,20 @@ class _PlanFollower:
         dwelt = self.t - phase.duration
         if phase.target is not None and dwelt > 0:
             self.dwell_steps += 1
-            error = np.linalg.norm(self.tool(obs) - phase.target)
+            error = np.linalg.norm(tool - phase.target)
             if dwelt >= phase.dwell and error <= phase.tolerance:
                 self.phase = None
-            elif self.dwell_steps % self.correct_every == 0:
-                self.controller.correct(phase.target, self.tool(obs), self.correct_every * CONTROL_PERIOD)
+            elif (self.dwell_steps % self.correct_every == 0
+                  and np.linalg.norm(self.velocity) < self.controller.gains.settled_speed):
+                # only at rest: an error read mid-swing would wind the offset up with the swing
+                self.controller.correct(phase.target, tool, self.correct_every * CONTROL_PERIOD)
                 phase.pressures = self.command = self.controller.pressures_for(phase.target, evaluations=8)
         if dwelt >= phase.max_dwell:
             self.phase = None
 
     def action(self) -> np.ndarray:
-        return np.clip(self.command / self.ratings, 0.0, 1.0)
+        damped = self.command + self.controller.damping_pressures(self.velocity)
+        return np.clip(damped / self.ratings, 0.0, 1.0)
 
 
 class ReachExpert(_PlanFollower):
@@ -194,7 +208,7 @@ class PickPlaceExpert(_PlanFollower):
         carry_z = cup[2] + CUP.wall_height + 2 * OBJECT.half_height + pad + self.carry_clearance
         lifted = np.r_[obj[:2], max(top + pad + 0.015, carry_z)]
         above_cup = np.r_[cup[:2], carry_z]
-        phases = [_Phase("approach", above_obj, duration=2.0, dwell=0.4, max_dwell=4.0, tolerance=0.003),
+        phases = [_Phase("approach", above_obj, duration=2.0, dwell=0.4, max_dwell=8.0, tolerance=0.003),
                   _Phase("descend", on_obj, duration=1.2, dwell=0.8, max_dwell=0.8, suction=1.0),
                   _Phase("lift", lifted, duration=1.5, dwell=0.3, max_dwell=0.3)]
         for w in self.path:
@@ -206,7 +220,7 @@ class PickPlaceExpert(_PlanFollower):
         start = lifted if not self.path or isinstance(self.path[-1], Attitude) else np.asarray(self.path[-1])
         for point in arc_points(centre, start, above_cup, step=math.radians(40)):
             phases.append(_Phase("carry", point, duration=1.2))
-        phases += [_Phase("above cup", above_cup, duration=1.5, dwell=0.5, max_dwell=4.0, tolerance=0.004),
+        phases += [_Phase("above cup", above_cup, duration=1.5, dwell=0.5, max_dwell=8.0, tolerance=0.004),
                    _Phase("release", above_cup, duration=0.0, dwell=1.5, max_dwell=1.5, suction=0.0),
                    _Phase("retreat", pressures=np.zeros(self.n_arm), duration=2.0)]
         return phases
