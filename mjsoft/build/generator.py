@@ -10,6 +10,7 @@ What each element stands for:
   so every interval has its own stiffness (a single spring over the whole segment would leave
   zig-zag modes with no stiffness at all);
 - the elastomer body of the spatial arm -> joint stiffness (EI/d, EA/d);
+- an inextensible backbone (003's arm) -> no axial slide, its EI/d on the hinges;
 - water -> MuJoCo's ellipsoid fluid model on every geom, plus buoyancy as body gravcomp
   (rho_medium * displaced volume / mass; the fluid model has no buoyancy of its own);
 - the base -> a free body with a heavy armature (the mount) held to the world by a weld, so that
@@ -163,7 +164,7 @@ def _add_joints(body, spec: ArmSpec, lay: BodyLayout) -> None:
     seg_index = lay.segment
     seg = spec.segments[seg_index]
     index = lay.stations[0].plate  # interval between plates index-1 and index
-    names = joint_names(seg_index, index, seg.layout)
+    names = joint_names(seg_index, index, seg.layout, axial=seg.extensible)
     d = seg.plate_spacing
     xy = actuator_xy(seg)
     # The actuators' viscous damping sits on the joints rather than on the spring tendons: joint
@@ -181,13 +182,20 @@ def _add_joints(body, spec: ArmSpec, lay: BodyLayout) -> None:
         damp_axial += stiff_axial * seg.body.damping_time
         damp_bend_x += stiff_bend * seg.body.damping_time
         damp_bend_y += stiff_bend * seg.body.damping_time
-    body.add_joint(name=names[0], type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1],
-                   stiffness=stiff_axial, damping=damp_axial)
+    if seg.backbone is not None:
+        # An inextensible rod: no slide at all (a stiff one would only shorten the time step).
+        rod = seg.backbone.bending_stiffness / d
+        stiff_bend += rod
+        damp_bend_x += rod * seg.backbone.damping_time
+        damp_bend_y += rod * seg.backbone.damping_time
+    else:
+        body.add_joint(name=names[0], type=mujoco.mjtJoint.mjJNT_SLIDE, axis=[0, 0, 1],
+                       stiffness=stiff_axial, damping=damp_axial)
     if seg.layout == "planar":
         bends = [([0, 1, 0], damp_bend_y)]
     else:
         bends = [([1, 0, 0], damp_bend_x), ([0, 1, 0], damp_bend_y)]
-    for name, (axis, damping) in zip(names[1:], bends):
+    for name, (axis, damping) in zip(names[-len(bends):], bends):
         body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis,
                        stiffness=stiff_bend, damping=damping)
 
@@ -226,7 +234,7 @@ def _add_geoms_and_sites(body, spec: ArmSpec, lay: BodyLayout) -> None:
         return z - lay.origin_z
 
     common = dict(contype=ARM_CONTYPE, conaffinity=ARM_CONAFFINITY, mass=0.0, density=0.0)
-    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "dead": DEAD_RGBA, "tip": DEAD_RGBA}
+    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "backbone": DEAD_RGBA, "dead": DEAD_RGBA, "tip": DEAD_RGBA}
     for comp in lay.components:
         if comp.shape == "none":
             continue

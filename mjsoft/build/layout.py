@@ -25,7 +25,7 @@ from mjsoft.spec.arm import ArmSpec, SegmentSpec
 class Component:
     """A rigid lump of mass lumped into one body: inertia about its own COM, arm-frame axes."""
 
-    kind: str  # plate | tube | fitting | body | dead | tip
+    kind: str  # plate | tube | fitting | body | backbone | dead | tip
     mass: float
     com: np.ndarray
     inertia: np.ndarray
@@ -65,12 +65,13 @@ class BodyLayout:
 
         rho pi r^2 per length for the cylinders that form its hull (the elastomer body and dead
         sections where there is a body, else the actuator tubes: the potential-flow added mass of
-        a circular cylinder in cross flow) and rho V / 2 for a spherical tip payload. Thin plates
-        moving edge-on add next to nothing and are left out.
+        a circular cylinder in cross flow, and a backbone rod's beside them) and rho V / 2 for a
+        spherical tip payload. Thin plates moving edge-on add next to nothing and are left out.
         """
         hull = [c for c in self.components if c.kind in ("body", "dead") and c.shape == "cylinder"]
         if not any(c.kind == "body" for c in self.components):
-            hull = [c for c in self.components if c.kind == "tube"] + [c for c in hull if c.kind == "dead"]
+            hull = ([c for c in self.components if c.kind in ("tube", "backbone")]
+                    + [c for c in hull if c.kind == "dead"])
         added = sum(rho * math.pi * c.size[0] ** 2 * c.size[1] for c in hull)
         return added + sum(rho * c.volume / 2 for c in self.components if c.kind == "tip")
 
@@ -170,6 +171,11 @@ def _span_components(seg: SegmentSpec, z0: float, z1: float, xy: np.ndarray) -> 
             inertia = tube_inertia(wall, r_out, r_in, length) + tube_inertia(sheath, r_out, r_out, length)
             out.append(_component("tube", mass, [x, y, zc], inertia, math.pi * r_out**2 * length,
                                   "cylinder", (r_out, length), k))
+    if seg.backbone is not None:
+        r_rod = seg.backbone.diameter / 2
+        mass = seg.backbone.density * math.pi * r_rod**2 * length
+        out.append(_component("backbone", mass, [0, 0, zc], tube_inertia(mass, r_rod, 0.0, length),
+                              math.pi * r_rod**2 * length, "cylinder", (r_rod, length)))
     if seg.body is not None:
         r_body = seg.body.diameter / 2
         solid = seg.body.density * math.pi * r_body**2 * length

@@ -9,11 +9,12 @@ def body_name(segment: int, plate: int) -> str:
 
 
 
-def joint_names(segment: int, index: int, layout: str) -> list[str]:
+def joint_names(segment: int, index: int, layout: str, axial: bool = True) -> list[str]:
+    """The joints between plates index-1 and index: the axial slide (unless the segment is
+    inextensible), then the bending hinge(s)."""
     stem = f"s{segment}_j{index}"
-    if layout == "planar":
-        return [f"{stem}_axial", f"{stem}_bend"]
-    return [f"{stem}_axial", f"{stem}_bend_x", f"{stem}_bend_y"]
+    bends = [f"{stem}_bend"] if layout == "planar" else [f"{stem}_bend_x", f"{stem}_bend_y"]
+    return ([f"{stem}_axial"] if axial else []) + bends
 
 
 def site_name(segment: int, plate: int, actuator: int | None = None) -> str:

@@ -31,7 +31,8 @@ def run(args) -> int:
         act = seg.actuator
         say(f"  segment {i}: {seg.layout}, width {seg.width * 1000:g} mm, length {seg.length * 1000:g} mm, "
             f"{seg.plates} plates, {seg.n_actuators} {act.kind} actuators at {seg.offset * 1000:g} mm, "
-            f"rated {act.pressure_rating / 1000:g} kPa")
+            f"rated {act.pressure_rating / 1000:g} kPa"
+            + ("" if seg.extensible else f", inextensible backbone ({seg.backbone.diameter * 1000:g} mm rod)"))
     net = (mass - spec.medium.density * volume) * GRAVITY
     say(f"  mass {mass * 1000:.1f} g, displaced volume {volume * 1e6:.1f} cm^3, "
         f"net weight in {spec.medium.kind} {net:+.4f} N")

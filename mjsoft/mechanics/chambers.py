@@ -122,7 +122,8 @@ class ChamberStatics:
     sections; kappa_n = bending angle / rest length, as a vector towards the bending direction).
     Equilibrium (stationary potential): sum F_j = EA e_c and sum F_j r_j = -EI kappa_n, with
     F_j the chamber force of mjsoft.spec.actuator (pressure force plus any passive stiffness) and
-    EA, EI the body's (the joint stiffness of the simulated plates).
+    EA, EI the body's (the joint stiffness of the simulated plates). An inextensible segment (a
+    backbone, 003's arm: `extensible` False) keeps e_c = 0 and adds the rod's EI.
     """
 
     radius: float
@@ -131,6 +132,7 @@ class ChamberStatics:
     axial_stiffness: float
     bending_stiffness: float
     angles: tuple[float, ...] = CHAMBER_ANGLES
+    extensible: bool = True
     _xy: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -144,7 +146,9 @@ class ChamberStatics:
         body = seg.body
         ea = body.axial_stiffness if body is not None else 0.0
         ei = body.bending_stiffness if body is not None else 0.0
-        return cls(seg.offset, seg.length, seg.actuator, ea, ei, tuple(seg.actuator_angles()))
+        if seg.backbone is not None:
+            ei += seg.backbone.bending_stiffness
+        return cls(seg.offset, seg.length, seg.actuator, ea, ei, tuple(seg.actuator_angles()), seg.extensible)
 
     def solve(self, pressures, iterations: int = 20) -> ChamberState:
         """Equilibrium at chamber pressures (..., 3) in Pa (Newton; one step for the affine law)."""
@@ -167,6 +171,9 @@ class ChamberStatics:
             w = np.stack([np.ones(3), xy[:, 0], xy[:, 1]], 0)  # rows: weights of each residual
             jac = np.einsum("rj,...j,...jc->...rc", w, slope, de)
             jac = jac + np.diag([-ea, ei, ei])
+            if not self.extensible:  # e_c stays 0: its equation becomes e_c = 0
+                res[..., 0] = 0.0
+                jac[..., 0, :] = [1.0, 0.0, 0.0]
             step = np.linalg.solve(jac, -res[..., None])[..., 0]
             x = x + step
             if np.max(np.abs(step), initial=0.0) < 1e-14:

@@ -132,6 +132,20 @@ class BodySpec:
 
 
 @dataclass(frozen=True)
+class BackboneSpec:
+    """A central rod that bends but does not stretch (003's inextensible backbone).
+
+    The segment keeps its length: its plates have no axial slide between them, so contracting
+    actuators bend it and cannot shorten it. The rod's bending stiffness adds to the body's.
+    """
+
+    diameter: float = quantity("length", ">0", doc="of the rod, on the segment's axis")
+    density: float = quantity("density", ">=0", doc="of the rod's material")
+    bending_stiffness: float = quantity("bending_stiffness", ">=0", doc="EI of the rod")
+    damping_time: float = quantity("time", ">=0", 0.0, doc="Kelvin-Voigt time of its bending")
+
+
+@dataclass(frozen=True)
 class SegmentSpec:
     width: float = quantity("length", ">0", doc="planar: actuator centre spacing; spatial: diameter")
     length: float = quantity("length", ">0", doc="bending length, first to last plate")
@@ -144,6 +158,13 @@ class SegmentSpec:
                                   doc="rigid section after the last plate (spacer, connector), of the plate's "
                                       "cross-section and material (the body's, where there is one)")
     body: BodySpec | None = field(default=None, metadata={"doc": "continuous body (spatial arm)"})
+    backbone: BackboneSpec | None = field(default=None, metadata={"doc": "inextensible central rod: the segment "
+                                                                          "bends but keeps its length"})
+
+    @property
+    def extensible(self) -> bool:
+        """Whether the segment can change length (an axial slide between its plates)."""
+        return self.backbone is None
 
     @property
     def offset(self) -> float:
@@ -305,6 +326,9 @@ def _validate_segment(seg: SegmentSpec, path: str) -> None:
     if seg.layout == "planar" and seg.offset <= seg.actuator.outer_diameter / 2:
         raise SpecError(f"{path}.width: actuators {seg.actuator.outer_diameter:g} m thick overlap at an offset of "
                         f"{seg.offset:g} m")
+    if seg.backbone is not None and seg.backbone.diameter / 2 > seg.offset - seg.actuator.outer_diameter / 2 + 1e-12:
+        raise SpecError(f"{path}.backbone.diameter: a {seg.backbone.diameter:g} m rod does not fit between "
+                        f"actuators {seg.actuator.outer_diameter:g} m thick at {seg.offset:g} m from the centre")
     if seg.body is not None and seg.body.diameter < 2 * seg.offset:
         raise SpecError(f"{path}.body.diameter: {seg.body.diameter:g} m does not enclose chambers at "
                         f"{seg.offset:g} m")
@@ -375,6 +399,7 @@ def _convert(f: dataclasses.Field, raw: Any, path: str) -> Any:
             raise SpecError(f"{path}: expected a string, got {raw!r}")
         return raw
     nested = {"ActuatorSpec": ActuatorSpec, "PlateSpec": PlateSpec, "BodySpec | None": BodySpec,
+              "BackboneSpec | None": BackboneSpec,
               "TipSpec | None": TipSpec,
               "MediumSpec": MediumSpec, "BaseSpec": BaseSpec, "SimulationSpec": SimulationSpec}
     if f.type in nested:
@@ -500,6 +525,7 @@ def describe_fields(cls=ArmSpec, prefix: str = "") -> list[tuple[str, str, str]]
         meta = f.metadata
         unit = SI_UNIT.get(meta.get("dim", ""), "")
         sub = {"segments": SegmentSpec, "actuator": ActuatorSpec, "plate": PlateSpec, "body": BodySpec,
+               "backbone": BackboneSpec,
                "medium": MediumSpec, "base": BaseSpec, "simulation": SimulationSpec, "tip": TipSpec}.get(f.name)
         if sub is not None:
             label = f"{name}[]" if f.name == "segments" else name

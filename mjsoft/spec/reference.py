@@ -22,7 +22,7 @@ def data_dir(kind: str) -> Path:
 
 MODELS_DIR = data_dir("models")
 TASKS_DIR = data_dir("tasks")
-REFERENCE_ARMS = ("80-65-50", "80-65-35", "80-50-35", "80", "65", "50", "35", "spatial-2seg")
+REFERENCE_ARMS = ("80-65-50", "80-65-35", "80-50-35", "80", "65", "50", "35", "spatial-2seg", "003-arm")
 
 
 def reference_tasks() -> list[str]:

@@ -21,7 +21,7 @@ from mjsoft.spec.arm import ArmSpec, SpecError, quantity
 class Variation:
     """Half-widths of the uniform spread; relative (0.1 = +-10 %) except `offset` (m)."""
 
-    stiffness: float = quantity("", ">=0", 0.10, doc="passive and body stiffness")
+    stiffness: float = quantity("", ">=0", 0.10, doc="passive, body and backbone stiffness")
     area: float = quantity("", ">=0", 0.05, doc="actuator effective area (pressure force)")
     mass: float = quantity("", ">=0", 0.05, doc="every density and lumped mass")
     damping: float = quantity("", ">=0", 0.20, doc="Kelvin-Voigt damping times")
@@ -72,5 +72,11 @@ def randomize(spec: ArmSpec, seed: int | np.random.SeedSequence, variation: Vari
                                        bending_stiffness=body.bending_stiffness * stiff,
                                        axial_stiffness=body.axial_stiffness * stiff,
                                        damping_time=body.damping_time * damp)
-        segments.append(dataclasses.replace(seg, actuator=act, plate=plate, body=body, actuator_offset=offset))
+        backbone = seg.backbone
+        if backbone is not None:
+            backbone = dataclasses.replace(backbone, density=backbone.density * mass,
+                                           bending_stiffness=backbone.bending_stiffness * stiff,
+                                           damping_time=backbone.damping_time * damp)
+        segments.append(dataclasses.replace(seg, actuator=act, plate=plate, body=body, backbone=backbone,
+                                            actuator_offset=offset))
     return spec.replace(segments=tuple(segments))
