@@ -12,10 +12,12 @@ from mjsoft.spec.reference import reference_tasks
 
 def register(sub) -> None:
     p = sub.add_parser(
-        "dataset", help="build a dataset of pressure sweeps from a task file (tasks/*.toml)",
+        "dataset", help="build a dataset of pressure sweeps or trajectories from a task file (tasks/*.toml)",
         description="Simulate every sweep of a task (each configuration, swept segment and split; per "
                     "sweep a randomized arm and fresh sensor noise, all from the seed), log each sweep to "
                     "MCAP, and gather the (u, kappa) samples into one .npz per split with a manifest. "
+                    "A task with kind = \"trajectories\" (tasks/003-trajectories.toml) is built the same way, "
+                    "one log and one row per trajectory over the arm's workspace. "
                     "An interrupted build resumes where it stopped when run again with the same task "
                     "and seed; a folder that holds another dataset is refused. See docs/datasets.md.")
     p.add_argument("task", metavar="TASK",
@@ -53,11 +55,16 @@ def run(args) -> int:
                            progress=not args.no_progress, echo=note)
     m = report.manifest
     counts = m["counts"]
-    parts = [f"{split}: {c['sweeps']} sweeps, {c['rows']} rows" for split, c in counts.items() if "sweeps" in c]
+    unit = m.get("unit", "sweep")
+    if unit == "sweep":
+        parts = [f"{split}: {c['sweeps']} sweeps, {c['rows']} rows" for split, c in counts.items() if "sweeps" in c]
+    else:
+        parts = [f"{split}: {c['trajectories']} trajectories ({c['noisy']} noisy), {c['points']} points"
+                 for split, c in counts.items()]
     if "train_stitched" in counts:
         parts.append(f"train_stitched: {counts['train_stitched']['rows']} rows")
     say(f"dataset {task.name} (seed {seed}) in {out}: " + "; ".join(parts))
-    say(f"  {report.simulated} sweeps simulated, {report.loaded} read back from their logs, "
+    say(f"  {report.simulated} {m.get('units', 'sweeps')} simulated, {report.loaded} read back from their logs, "
         f"{len(report.excluded)} excluded; {report.wall_s:.1f} s")
     for e in report.excluded:
         say(f"  excluded {e['id']}: {e['reason']}")

@@ -153,13 +153,70 @@ def load_cases(task: DatasetTask) -> list[dict]:
     return cases
 
 
+# --- what a kind of dataset gives the build ---------------------------------------------------------
+
+
+class SweepKind:
+    """Pressure sweeps (DatasetTask): rows per (sweep, swept segment), Algorithm 1 stitching.
+
+    A kind of dataset gives the build: `unit` (what one job is, for messages), `check` (before
+    any work), `jobs`, `planned`, the functions `run` and `load` a worker calls, `rows` (a
+    result's array rows), `manifest` (what the manifest says of the task) and `write_arrays`
+    (the split files; returns files, counts and further manifest entries).
+    """
+
+    unit, units = "sweep", "sweeps"
+    run = staticmethod(run_job)
+    load = staticmethod(load_job)
+
+    def __init__(self, task: DatasetTask):
+        self.task = task
+        self.cases = load_cases(task)
+        self.max_segments = max(c.spec.n_segments for c in task.configurations)
+
+    def check(self, stitch: int | None) -> None:
+        task = self.task
+        for conf in task.configurations:  # fail on a protocol that cannot sweep or sample before any work
+            for segs in conf.sweeps:
+                task.protocol.check(conf.spec, segs)
+                rating = conf.spec.segments[segs[0]].actuator.pressure_rating
+                sample_steps(task.protocol.ramp(rating), conf.spec.simulation.timestep, task.protocol.samples)
+
+    def jobs(self, seed: int, limit: int | None) -> list[SweepJob]:
+        return make_jobs(self.task, seed, limit)
+
+    def planned(self, jobs: list[SweepJob]) -> LogBudget:
+        return planned_logs(self.task, jobs)
+
+    def rows(self, job: SweepJob, result: JobResult) -> list[dict]:
+        return _rows(self.task, job, result, self.cases, self.max_segments)
+
+    def manifest(self, seed: int) -> dict:
+        return _sweep_manifest(self.task)
+
+    def write_arrays(self, jobs, results, out: Path, seed: int, limit: int | None, stitch: int | None):
+        stitch_count = self.task.stitch.train if stitch is None else stitch
+        if limit is not None:
+            stitch_count = min(stitch_count, limit)
+        files, counts = _write_arrays(self.task, jobs, results, out, seed, stitch_count)
+        return files, counts, {"stitch": {"train": stitch_count, "pieces": list(self.task.stitch.pieces)}}
+
+
+def dataset_kind(task):
+    """The kind of dataset a task builds (a sweep task or a trajectory task)."""
+    from mjsoft.datasets.trajectories import TrajectoryKind, TrajectoryTask
+
+    return TrajectoryKind(task) if isinstance(task, TrajectoryTask) else SweepKind(task)
+
+
 # --- the build ------------------------------------------------------------------------------------------
 
 
-def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None, backend: str = "local",
+def build_dataset(task, out: str | Path, *, seed: int | None = None, backend: str = "local",
                   address: str | None = None, workers: int | None = None, limit: int | None = None,
                   stitch: int | None = None, progress: bool = True, echo=print) -> BuildReport:
-    """Build (or resume) the dataset of `task` in `out`. See the module docstring for the layout."""
+    """Build (or resume) the dataset of `task` (a sweep or a trajectory task) in `out`. See the
+    module docstring for the layout."""
     if limit is not None and limit < 1:
         raise UsageError(f"--limit: must be >= 1, got {limit}")
     if stitch is not None and stitch < 0:
@@ -167,45 +224,41 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
     seed = task.seed if seed is None else seed
     if seed < 0:
         raise UsageError(f"--seed: must be >= 0, got {seed}")
+    kind = dataset_kind(task)
+    unit, units = kind.unit, kind.units
     out = Path(out)
     started = time.perf_counter()
     started_utc = _dt.datetime.now(_dt.timezone.utc).isoformat()
     ident = identity(task, seed)
     ident_hash = identity_hash(ident)
-    for conf in task.configurations:  # fail on a protocol that cannot sweep or sample before any work
-        for segs in conf.sweeps:
-            task.protocol.check(conf.spec, segs)
-            rating = conf.spec.segments[segs[0]].actuator.pressure_rating
-            sample_steps(task.protocol.ramp(rating), conf.spec.simulation.timestep, task.protocol.samples)
+    kind.check(stitch)
     lock = _claim(out, ident, ident_hash)
     try:
         shutil.rmtree(out / TMP_DIR, ignore_errors=True)  # partial files of an interrupted build
-        base = _manifest_base(task, seed, ident, ident_hash, limit)
+        base = {**_manifest_base(task, seed, ident, ident_hash, limit), **kind.manifest(seed)}
         # Until this build finishes, the folder's arrays (if any) are about to be replaced.
         write_json(out / MANIFEST, {**base, "status": "building"}, sort_keys=True, default=str)
 
-        jobs = make_jobs(task, seed, limit)
+        jobs = kind.jobs(seed, limit)
         done = [j for j in jobs if job_done(j, out)]
         todo = [j for j in jobs if not job_done(j, out)]
         if done:
-            echo(f"resuming in {out}: {len(done)} of {len(jobs)} sweeps already logged, {len(todo)} to simulate")
+            echo(f"resuming in {out}: {len(done)} of {len(jobs)} {units} already logged, {len(todo)} to simulate")
         if todo:
-            echo(f"{len(todo)} sweeps to simulate: {planned_logs(task, todo)} into {out / 'logs'}")
+            echo(f"{len(todo)} {units} to simulate: {kind.planned(todo)} into {out / 'logs'}")
         results: dict[str, JobResult] = {}
-        bar = _progress(len(jobs), progress)
+        bar = _progress(len(jobs), progress, unit, units)
         excluded = []
 
         def warn(line: str) -> None:  # above the progress bar, on stderr with the other notes
             bar.write(line, file=sys.stderr)
 
         by_id = {j.id: j for j in jobs}
-        cases = load_cases(task)
-        max_segments = max(c.spec.n_segments for c in task.configurations)
 
         def take(result: JobResult):
-            # Keep only the rows that go into the arrays: a tenth of the sweep's samples.
+            # Keep only the rows that go into the arrays (a sweep's: a tenth of its samples).
             if result.samples is not None:
-                result.rows = _rows(task, by_id[result.id], result, cases, max_segments)
+                result.rows = kind.rows(by_id[result.id], result)
                 result.samples = None
             results[result.id] = result
             if result.rows is None:
@@ -218,14 +271,14 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
         try:
             if done:
                 loader = LocalBackend(workers)
-                for result in loader.run(bind(load_job, root=str(out)), done, warn=warn):
+                for result in loader.run(bind(kind.load, root=str(out)), done, warn=warn):
                     take(result)
             if todo:
                 runner = make_backend(backend, address, workers)
                 if runner.writes_logs:
-                    fn = bind(run_job, root=str(out))
+                    fn = bind(kind.run, root=str(out))
                 else:
-                    fn = bind(run_job, root=None)
+                    fn = bind(kind.run, root=None)
                 for result in runner.run(fn, todo, warn=warn):
                     if result.log_bytes is not None:
                         write_log_bytes(result.log_bytes, out, f"{result.id}.mcap", excluded=result.samples is None)
@@ -234,7 +287,7 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
         except KeyboardInterrupt:
             bar.close()
             finished = sum(1 for j in jobs if job_done(j, out))
-            echo(f"interrupted: {finished} of {len(jobs)} sweeps are logged in {out}; "
+            echo(f"interrupted: {finished} of {len(jobs)} {units} are logged in {out}; "
                  f"run the same command again to resume")
             raise
         finally:
@@ -242,20 +295,16 @@ def build_dataset(task: DatasetTask, out: str | Path, *, seed: int | None = None
             if runner is not None and hasattr(runner, "close"):
                 runner.close()
 
-        stitch_count = task.stitch.train if stitch is None else stitch
-        if limit is not None:
-            stitch_count = min(stitch_count, limit)
-        files, counts = _write_arrays(task, jobs, results, out, seed, stitch_count)
+        files, counts, extra = kind.write_arrays(jobs, results, out, seed, limit, stitch)
         simulated = [r for r in results.values() if not r.loaded]
         wall = time.perf_counter() - started
         excluded.sort(key=lambda e: e["id"])
         manifest = {
-            **base, "status": "complete", "files": files, "counts": counts, "excluded": excluded,
-            "stitch": {"train": stitch_count, "pieces": list(task.stitch.pieces)},
+            **base, "status": "complete", "files": files, "counts": counts, "excluded": excluded, **extra,
             "timings": {"started_utc": started_utc, "finished_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(),
                         "wall_s": round(wall, 3), "simulated": len(simulated), "loaded": len(results) - len(simulated),
-                        "sweep_wall_mean_s": _mean([r.wall_s for r in simulated]),
-                        "sweep_cpu_mean_s": _mean([r.cpu_s for r in simulated]),
+                        f"{unit}_wall_mean_s": _mean([r.wall_s for r in simulated]),
+                        f"{unit}_cpu_mean_s": _mean([r.cpu_s for r in simulated]),
                         "backend": backend if todo else None,
                         "workers": runner.workers if runner is not None else None},
         }
@@ -270,14 +319,21 @@ def _mean(values) -> float | None:
     return round(float(np.mean(values)), 5) if values else None
 
 
-def _progress(total: int, enabled: bool):
+def _progress(total: int, enabled: bool, unit: str = "sweep", units: str = "sweeps"):
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="sweep", desc="sweeps", disable=not enabled, dynamic_ncols=True,
+    return tqdm(total=total, unit=unit, desc=units, disable=not enabled, dynamic_ncols=True,
                 smoothing=0.05)
 
 
-def _manifest_base(task: DatasetTask, seed: int, ident: dict, ident_hash: str, limit) -> dict:
+def _manifest_base(task, seed: int, ident: dict, ident_hash: str, limit) -> dict:
+    """What every dataset's manifest says: identity, seed, limit, the task, versions."""
+    return {"format": FORMAT, "identity": ident, "identity_hash": ident_hash, "seed": seed, "limit": limit,
+            "task": {"name": task.name, "source": task.source, "description": task.description},
+            "versions": versions()}
+
+
+def _sweep_manifest(task: DatasetTask) -> dict:
     p = task.protocol
     configurations = []
     for conf in task.configurations:
@@ -290,9 +346,7 @@ def _manifest_base(task: DatasetTask, seed: int, ident: dict, ident_hash: str, l
             "widths": [s.width for s in conf.spec.segments], "sweeps": [conf.sweep_key(s) for s in conf.sweeps],
             "timestep": dt, "steps_per_sweep": total, "sample_interval_s": float(np.mean(np.diff(steps)) * dt)})
     return {
-        "format": FORMAT, "identity": ident, "identity_hash": ident_hash, "seed": seed, "limit": limit,
-        "task": {"name": task.name, "source": task.source, "description": task.description},
-        "versions": versions(), "configurations": configurations, "load_cases": load_cases(task),
+        "configurations": configurations, "load_cases": load_cases(task),
         "split": dict(task.split), "samples_per_sweep": p.samples,
         "seeds": "each sweep: numpy SeedSequence(seed, spawn_key=(k(configuration), k(swept segments key), "
                  "k(split), index)), k = first 4 bytes of SHA-256 (little endian); child 0 randomizes the arm "

@@ -15,6 +15,7 @@ import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -88,7 +89,7 @@ class SweepJob:
 @dataclass
 class JobResult:
     id: str
-    samples: SweepSamples | None  # None: excluded
+    samples: SweepSamples | Any | None  # a sweep's or a trajectory's; None: excluded
     spec_hash: str
     reason: str = ""  # why it was excluded
     wall_s: float = 0.0  # wall time of the sweep in its worker (0 when loaded from its log)
@@ -104,14 +105,25 @@ def varied_spec(job: SweepJob) -> tuple[ArmSpec, np.random.SeedSequence]:
 
 
 def run_job(job: SweepJob, root: str | None) -> JobResult:
-    """Simulate one sweep and log it.
+    """Simulate one sweep and log it (run_logged: where the log goes)."""
+    spec, noise_seq = varied_spec(job)
+
+    def simulate(writer, model):
+        return run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(noise_seq),
+                         writer=writer, display_rate=job.display_rate, model=model)
+
+    return run_logged(job, root, spec, simulate)
+
+
+def run_logged(job, root: str | None, spec: ArmSpec, simulate) -> JobResult:
+    """Run `simulate(writer, model)` on `spec` for one job of a dataset (a sweep, a trajectory), logged.
 
     With a dataset `root`, the log lands in root/logs/ID.mcap (or root/excluded/ID.mcap when the
-    sweep went unstable), through a temporary name unique to this process and an atomic rename.
+    run went unstable), through a temporary name unique to this process and an atomic rename.
     Without one (a remote worker), the log's bytes come back in the result for the caller to write.
+    The job gives `id`, `relpath`, `config()`, `seed` and `compression`.
     """
     start, cpu = time.perf_counter(), time.process_time()
-    spec, noise_seq = varied_spec(job)
     mjspec = arm_mjspec(spec)
     model = mjspec.compile()
     tmpdir = Path(root) / TMP_DIR if root is not None else Path(tempfile.mkdtemp(prefix="mjsoft-sweep-"))
@@ -125,8 +137,7 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
     previous = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(warnings.append)
     try:
-        samples = run_sweep(spec, job.segments, job.protocol, job.noise, np.random.default_rng(noise_seq),
-                            writer=writer, display_rate=job.display_rate, model=model)
+        samples = simulate(writer, model)
     except SimulationUnstable as exc:
         reason = str(exc) + (f" ({warnings[0]})" if warnings else "")
     except BaseException:
@@ -134,7 +145,7 @@ def run_job(job: SweepJob, root: str | None) -> JobResult:
         raise
     finally:
         mujoco.set_mju_user_warning(previous)
-    # An unstable sweep's log is kept (for a look at what went wrong) but never among the data.
+    # An unstable run's log is kept (for a look at what went wrong) but never among the data.
     writer.close(summary={"sweep": job.id, "excluded": bool(reason), "reason": reason})
     result = JobResult(id=job.id, samples=samples, spec_hash=spec_hash(spec), reason=reason)
     if root is None:
@@ -161,26 +172,32 @@ def write_log_bytes(data: bytes, root: Path, relpath: str, excluded: bool) -> Pa
 
 def load_job(job: SweepJob, root: str) -> JobResult:
     """A sweep finished by an earlier run, read back from its log (the source of truth)."""
+    return load_logged(job, root, samples_from_log, "sweep")
+
+
+def load_logged(job, root: str, read, what: str) -> JobResult:
+    """A job finished by an earlier run, its samples `read(path)` back from its log; an excluded
+    one with the reason its log gives."""
     try:
-        return _load_job(job, Path(root))
+        return _load_logged(job, Path(root), read)
     except Exception as exc:  # a log damaged after it was written (they are only ever renamed complete)
         path = job_log(job, Path(root))
         detail = str(exc).removeprefix(f"{path}: ") if isinstance(exc, LogError) else f"{type(exc).__name__}: {exc}"
-        raise LogError(f"{path}: unreadable sweep log ({detail}); delete it and build again to simulate "
-                       f"that sweep anew") from None
+        raise LogError(f"{path}: unreadable {what} log ({detail}); delete it and build again to simulate "
+                       f"that {what} anew") from None
 
 
-def job_log(job: SweepJob, root: Path) -> Path:
-    """Where a finished sweep's log is: logs/, or excluded/ for a sweep that went unstable."""
+def job_log(job, root: Path) -> Path:
+    """Where a finished job's log is: logs/, or excluded/ for one that went unstable."""
     path = root / LOGS_DIR / job.relpath
     return path if path.exists() else root / EXCLUDED_DIR / job.relpath
 
 
-def _load_job(job: SweepJob, root: Path) -> JobResult:
+def _load_logged(job, root: Path, read) -> JobResult:
     path = root / LOGS_DIR / job.relpath
     if path.exists():
         run = LogReader(path).metadata().get("mjsoft.run", {})
-        return JobResult(id=job.id, samples=samples_from_log(path), spec_hash=run.get("spec_hash", ""), loaded=True)
+        return JobResult(id=job.id, samples=read(path), spec_hash=run.get("spec_hash", ""), loaded=True)
     path = root / EXCLUDED_DIR / job.relpath
     summary = LogReader(path).metadata().get("mjsoft.summary", {})
     reason = json.loads(summary.get("reason", '"unstable (no reason logged)"'))
@@ -188,7 +205,7 @@ def _load_job(job: SweepJob, root: Path) -> JobResult:
     return JobResult(id=job.id, samples=None, spec_hash=run.get("spec_hash", ""), reason=reason, loaded=True)
 
 
-def job_done(job: SweepJob, root: Path) -> bool:
+def job_done(job, root: Path) -> bool:
     return (root / LOGS_DIR / job.relpath).exists() or (root / EXCLUDED_DIR / job.relpath).exists()
 
 

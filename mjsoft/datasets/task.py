@@ -113,21 +113,36 @@ class DatasetTask:
         }
 
 
-_TOP = ("name", "description", "medium", "seed", "split", "configurations", "protocol", "variation", "noise",
-        "log", "stitch")
+_TOP = ("kind", "name", "description", "medium", "seed", "split", "configurations", "protocol", "variation",
+        "noise", "log", "stitch")
+KINDS = ("sweeps", "trajectories")
 
 
-def load_task(path: str | Path) -> DatasetTask:
+def load_task(path: str | Path):
     """Read a dataset task file (a path, or the name of a shipped one: "smoke", "experiment1").
-    Errors name the file and the field."""
+    A file with kind = "trajectories" is a trajectory task (mjsoft.datasets.trajectories), any
+    other a sweep task. Errors name the file and the field."""
     path = resolve_task_path(path)
-    return load_toml(path, lambda data: task_from_dict(data, base=path.parent, source=str(path)), "task")
+
+    def build(data: dict):
+        kind = data.get("kind", "sweeps")
+        if kind not in KINDS:
+            raise SpecError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
+        if kind == "trajectories":
+            from mjsoft.datasets.trajectories import task_from_dict as trajectory_task
+
+            return trajectory_task(data, base=path.parent, source=str(path))
+        return task_from_dict(data, base=path.parent, source=str(path))
+
+    return load_toml(path, build, "task")
 
 
 def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> DatasetTask:
     for key in data:
         if key not in _TOP:
             raise SpecError(f"{key}: unknown field (known: {', '.join(_TOP)})")
+    if data.get("kind", "sweeps") != "sweeps":
+        raise SpecError(f"kind: a sweep task says kind = 'sweeps' or nothing, got {data.get('kind')!r}")
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise SpecError("name: missing (a non-empty string)")

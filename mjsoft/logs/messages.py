@@ -50,6 +50,8 @@ _MESSAGES = {
     # index of the state row recorded at that instant, from which re-simulation restarts.
     "MjKeyframe": [("time", _DOUBLE, False), ("spec", _INT, False), ("state", _DOUBLE, True),
                    ("reason", _STRING, False), ("row", _INT, False)],
+    # A point (m) at one instant: the tip in the arm frame (mjsoft.experiments.trajectories).
+    "Position": [("time", _DOUBLE, False), ("position", _DOUBLE, True)],
 }
 
 
@@ -79,3 +81,4 @@ Wrench = _CLASSES["Wrench"]
 MjState = _CLASSES["MjState"]
 MjStateBlock = _CLASSES["MjStateBlock"]
 MjKeyframe = _CLASSES["MjKeyframe"]
+Position = _CLASSES["Position"]
