@@ -4,7 +4,7 @@ A checkpoint is one `.safetensors` file: the tensors (weights, or a fit's coeffi
 the file's metadata under "mjsoft", one JSON object:
 
     format          FORMAT; a newer one is refused in one line
-    kind            "classifier" | "load-model" | "payload"
+    kind            "classifier" | "load-model" | "payload" | "kinematics"
     architecture    what to build before loading the weights (arch, sizes, parameter count)
     training        the options, seed, epochs run, best epoch, wall and CPU seconds, history
     dataset         the dataset's folder, identity hash and input signature (what the model reads)
@@ -33,7 +33,7 @@ from mjsoft.files import atomic_output
 
 FORMAT = 1
 MODEL_FILE = "model.safetensors"
-KINDS = ("classifier", "load-model", "payload")
+KINDS = ("classifier", "load-model", "payload", "kinematics")
 
 
 class CheckpointError(UsageError):
@@ -105,11 +105,15 @@ def read_checkpoint(path: str | Path, kind: str | None = None) -> tuple[dict[str
 def load_checkpoint(path: str | Path, device: str = "cpu"):
     """The model in a checkpoint (a DIR of `mjsoft train` or its model.safetensors), ready to use.
 
-    Returns a `Classifier` (classify(u, kappa)), a `LoadModel` (pressure(load_state, kappa)) or
-    a `PayloadEstimator` (mass(u, kappa)). Weights load on the CPU unless `device` says otherwise;
-    nothing needs a GPU.
+    Returns a `Classifier` (classify(u, kappa)), a `LoadModel` (pressure(load_state, kappa)),
+    a `PayloadEstimator` (mass(u, kappa)) or a `KinematicModel` (predict(window), 003's maps).
+    Weights load on the CPU unless `device` says otherwise; nothing needs a GPU.
     """
     tensors, meta, path = read_checkpoint(path)
+    if meta["kind"] == "kinematics":
+        from mjsoft.learning.kinematics import KinematicModel
+
+        return KinematicModel.from_checkpoint(tensors, meta, path, device)
     if meta["kind"] == "classifier":
         from mjsoft.learning.classifier import Classifier
 

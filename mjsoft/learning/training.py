@@ -116,19 +116,27 @@ def identity_hash(identity: dict) -> str:
 def fit(module: torch.nn.Module, loss: Callable, epoch_data: Callable[[int], tuple[torch.Tensor, torch.Tensor]],
         validation: tuple[torch.Tensor, torch.Tensor], options: TrainingOptions, state_path: str | Path,
         identity: dict, progress: bool = True, desc: str = "training",
-        metrics: Callable[[torch.nn.Module], dict] | None = None) -> FitResult:
-    """Train `module` in place; at the end it holds the best weights. See the module docstring."""
+        metrics: Callable[[torch.nn.Module], dict] | None = None,
+        on_epoch: Callable[[dict], None] | None = None) -> FitResult:
+    """Train `module` in place; at the end it holds the best weights. See the module docstring.
+
+    `on_epoch(record)` is called after each epoch's state is saved, with that epoch's history
+    record (a hyperparameter search reports it, and may stop the run by raising: the saved state
+    then ends with that epoch).
+    """
     state_path = Path(state_path)
     ident = identity_hash({"identity": identity, "options": options.identity()})
     previous_threads = torch.get_num_threads()
     torch.set_num_threads(options.threads)
     try:
-        return _fit(module, loss, epoch_data, validation, options, state_path, ident, progress, desc, metrics)
+        return _fit(module, loss, epoch_data, validation, options, state_path, ident, progress, desc, metrics,
+                    on_epoch)
     finally:
         torch.set_num_threads(previous_threads)
 
 
-def _fit(module, loss, epoch_data, validation, options, state_path, ident, progress, desc, metrics) -> FitResult:
+def _fit(module, loss, epoch_data, validation, options, state_path, ident, progress, desc, metrics,
+         on_epoch=None) -> FitResult:
     optimizer = torch.optim.Adam(module.parameters(), lr=options.learning_rate)
     history: list[dict] = []
     best_state = copy.deepcopy(module.state_dict())
@@ -186,6 +194,8 @@ def _fit(module, loss, epoch_data, validation, options, state_path, ident, progr
                         epoch, wall, cpu, done)
             bar.update(1)
             bar.set_postfix_str(f"loss {record['train_loss']:.4g} val {val_loss:.4g} best {best_epoch}")
+            if on_epoch is not None:
+                on_epoch(record)
     finally:
         bar.close()
     if options.keep == "best":
