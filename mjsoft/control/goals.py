@@ -6,7 +6,9 @@ A goal is resolved once, when it is set, into the curvature each segment is to h
                 pressure reaches unloaded, mjsoft.mechanics.quasistatic; a loaded segment
                 reaches less, and its controller then saturates at the rating);
     tip         a position in the arm frame (origin at the base plate, +z along the straight
-                arm: mjsoft.mechanics.kinematics), solved by `PCCArm.inverse` from the straight
+                arm: mjsoft.mechanics.kinematics); on a spatial arm the curvature and bending
+                plane of each segment from `PCCArm.inverse` (`ResolvedGoal.phi`); on a planar
+                one solved by `PCCArm.inverse` from the straight
                 arm, seeded (the same goal always gives the same curvatures), first within half
                 of each segment's reach, then within all of it: a redundant arm reaches a tip
                 many ways, and a loaded segment reaches less than its unloaded bound. The PCC
@@ -78,6 +80,7 @@ class ResolvedGoal:
     tip: np.ndarray | None
     reasons: tuple[str, ...]
     active: np.ndarray | None = None
+    phi: np.ndarray | None = None  # bending planes (rad) of a spatial arm's segments; None on planar arms
 
 
 def resolve(goal: Goal, arm: PCCArm) -> ResolvedGoal:
@@ -107,9 +110,15 @@ def resolve(goal: Goal, arm: PCCArm) -> ResolvedGoal:
         for i in np.flatnonzero(kappa != v):
             reasons.append(f"goal: segment {i} curvature {v[i]:.4g} 1/m beyond its reach +-{bounds[i]:.4g} 1/m, "
                            f"clipped")
+    elif arm.spatial:
+        # Curvature and bending plane per segment: one segment reaches a tip one way (straight
+        # down aside), several many ways; the least squares from near straight picks one.
+        ik = arm.inverse(v, tolerance=IK_TOLERANCE, restarts=IK_RESTARTS)
+        if not ik.success:
+            reasons.append(f"goal: tip {np.round(v * 1000, 1).tolist()} mm out of reach by {ik.error * 1000:.1f} mm, "
+                           f"the nearest reachable configuration taken")
+        return ResolvedGoal(goal, ik.kappa, arm.tip_position(ik.kappa, ik.phi), tuple(reasons), active, ik.phi)
     else:
-        if arm.spatial:
-            raise SpecError("goal: tip goals on spatial arms need the spatial controllers (not built yet)")
         # A redundant arm reaches a tip many ways: first look within a part of each segment's
         # reach (a loaded segment reaches less than its unloaded bound), then within all of it.
         inner = dataclasses.replace(arm, max_curvature=tuple(IK_FIRST_WITHIN * bounds))

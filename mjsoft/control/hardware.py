@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mjsoft.experiments.sweeps import SensorNoise
+from mjsoft.mechanics.kinematics import world_to_arm
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
 from mjsoft.spec.arm import SpecError, from_table, quantity, validate
 from mjsoft.spec.units import PSI
@@ -85,7 +86,8 @@ class Readings:
     pressure: each actuator's sensor reading (Pa, model order), noise included. curvature: the
     newest motion-capture frame that has reached the controller (1/m per segment, signed on
     planar segments), None for a controller without motion capture or before the first frame
-    arrives; curvature_time: when that frame was captured (s). held: the actual pressure of
+    arrives; curvature_time: when that frame was captured (s); tip: that frame's tip marker (m,
+    arm frame) for a controller that tracks the tip (None otherwise). held: the actual pressure of
     every actuator, which a closed valve keeps: the valve board's (mjsoft.control.valves) way
     to express "hold" to the simulator, never read by a control law.
     """
@@ -95,6 +97,7 @@ class Readings:
     held: np.ndarray
     curvature: np.ndarray | None = None
     curvature_time: float | None = None
+    tip: np.ndarray | None = None  # the tip marker of the same frame (m, arm frame), when captured
 
 
 class PressureSensors:
@@ -118,15 +121,21 @@ class MotionCapture:
     in 25. The newest frame at least `latency` old is the one delivered; its curvature is fitted
     (mjsoft.sim.arm_sim.shapes_from_sites, the datasets' fit; arc lengths are not needed) only
     when it is delivered.
+
+    With `tip`, each frame also holds a marker on the tip (jittered alike, from a generator of
+    its own so the plate markers' draws are those of a capture without it), delivered with the
+    frame as `tip` (m, arm frame; None before the first frame arrives).
     """
 
-    def __init__(self, sim: ArmSim, hardware: Hardware, rng: np.random.Generator):
+    def __init__(self, sim: ArmSim, hardware: Hardware, rng: np.random.Generator, tip: bool = False):
         self.sim, self.rng = sim, rng
         self.period, self.latency = 1.0 / hardware.capture_rate, hardware.capture_latency
         self.marker = hardware.noise.marker
-        self._frames: deque = deque()  # (capture time, markers, first-plate frames), oldest first
+        self._frames: deque = deque()  # (capture time, markers, first-plate frames, tip), oldest first
         self._next = 0.0
         self._delivered: tuple[float, np.ndarray] | None = None
+        self._tip_rng = rng.spawn(1)[0] if tip else None
+        self.tip: np.ndarray | None = None
 
     def observe(self, time: float) -> tuple[float, np.ndarray] | None:
         """Capture a frame if one is due; (capture time, curvature) of the newest delivered frame."""
@@ -134,25 +143,30 @@ class MotionCapture:
             d = self.sim.data
             markers = d.site_xpos[self.sim.marker_sites]
             markers = markers + self.rng.standard_normal(markers.shape) * self.marker
-            self._frames.append((time, markers, d.site_xmat[self.sim.first_marker_sites].copy()))
+            tip = None
+            if self._tip_rng is not None:
+                tip = self.sim.tip_pose()[0] + self._tip_rng.standard_normal(3) * self.marker
+            self._frames.append((time, markers, d.site_xmat[self.sim.first_marker_sites].copy(), tip))
             self._next = (np.floor(time / self.period + _EPS) + 1.0) * self.period
         newest = None
         while self._frames and self._frames[0][0] + self.latency <= time + _EPS:
             newest = self._frames.popleft()
         if newest is not None:
-            captured, markers, frames = newest
+            captured, markers, frames, tip = newest
             self._delivered = (captured, shapes_from_sites(self.sim.spec, markers, frames, arc_lengths=False).curvature)
+            if tip is not None:
+                self.tip = world_to_arm(self.sim.spec, tip)
         return self._delivered
 
 
 class Sensors:
     """The sensors of one controlled run: pressures always, motion capture when `mocap`."""
 
-    def __init__(self, sim: ArmSim, hardware: Hardware, mocap: bool, seed):
+    def __init__(self, sim: ArmSim, hardware: Hardware, mocap: bool, seed, tip: bool = False):
         pressure_rng, mocap_rng = np.random.default_rng(seed).spawn(2)
         self.sim = sim
         self.pressures = PressureSensors(hardware.noise, sim.n_actuators, pressure_rng)
-        self.mocap = MotionCapture(sim, hardware, mocap_rng) if mocap else None
+        self.mocap = MotionCapture(sim, hardware, mocap_rng, tip=tip) if mocap or tip else None
 
     def read(self) -> Readings:
         sim = self.sim
@@ -161,7 +175,8 @@ class Sensors:
         frame = self.mocap.observe(t) if self.mocap is not None else None
         return Readings(time=t, pressure=self.pressures.read(actual), held=actual,
                         curvature=None if frame is None else frame[1],
-                        curvature_time=None if frame is None else frame[0])
+                        curvature_time=None if frame is None else frame[0],
+                        tip=None if self.mocap is None else self.mocap.tip)
 
 
 __all__ = ["DATASET_NOISE", "Hardware", "MotionCapture", "PressureSensors", "Readings", "Sensors"]

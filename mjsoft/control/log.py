@@ -71,9 +71,10 @@ class ControlLog:
         if goal is None or goal.kappa is None:
             return
         spec = controller.spec
+        planes = [0.0] * spec.n_segments if getattr(goal, "phi", None) is None else goal.phi.tolist()
         self._pending.append(("/control/goal", msg.Segments(
             time=time, curvature=goal.kappa.tolist(), arc_length=[s.length for s in spec.segments],
-            bending_plane=[0.0] * spec.n_segments).SerializeToString(), time))
+            bending_plane=planes).SerializeToString(), time))
         origin, rot = arm_frame(spec)
         tip = origin + rot @ goal.tip
         pose = PoseInFrame(frame_id="world")

@@ -176,6 +176,32 @@ def _quasistatic_load(spec, goal, setup):
                            seed=setup.seed, **common)
 
 
+def _lstm_inverse(spec, goal, setup):
+    """003's inverse model as the controller: model=DIR (a checkpoint of the inverse map),
+    feedback=none|tip, gain, limit (m)."""
+    from mjsoft.control.tracking import InverseTracker
+    from mjsoft.learning.checkpoint import load_checkpoint
+    from mjsoft.spec.units import to_si
+
+    own = dict(setup.options)
+    path = own.pop("model", None)
+    feedback = own.pop("feedback", "none")
+    gain = float(own.pop("gain", 0.5))
+    limit = to_si(own.pop("limit", 0.02), "length", "controllers.lstm-inverse.limit")
+    _refuse_options("lstm-inverse", own, "model, feedback, gain, limit")
+    if path is None:
+        raise SpecError("controllers.lstm-inverse.model: give model=DIR, a checkpoint of the inverse map "
+                        "(mjsoft experiment kinematics writes one: RUN/models/inverse)")
+    key = ("kinematic-model", str(path))
+    if key not in setup.cache:  # one load per comparison
+        setup.cache[key] = load_checkpoint(path)
+    model = setup.cache[key]
+    if getattr(model, "kind", None) != "kinematics" or model.kmap.name != "inverse":
+        raise SpecError(f"controllers.lstm-inverse.model: {path} is not a checkpoint of the inverse map")
+    return InverseTracker(spec, model, goal=goal, feedback=feedback, gain=gain, limit=limit,
+                          hardware=setup.hardware, seed=setup.seed)
+
+
 register_controller("curvature-pi", "the baseline: PI on motion-capture curvature, then the pressure loop",
                     _curvature("pi"))
 register_controller("curvature-onoff", "on-off on motion-capture curvature (001's board), then the pressure loop",
@@ -184,6 +210,8 @@ register_controller("quasistatic", "P_qs(kappa_goal) per segment, then the press
                     _quasistatic)
 register_controller("quasistatic-load", "P_qs + P_load(s_hat, kappa_goal) with a load model (model=NAME) "
                     "in the state one calibration chose", _quasistatic_load)
+register_controller("lstm-inverse", "003's LSTM inverse model (model=DIR) on tip goals of a three-muscle arm; "
+                    "feedback=tip closes the loop on the motion-capture tip", _lstm_inverse)
 
 
 __all__ = ["CONTROLLERS", "ControllerEntry", "LOAD_MODELS", "LoadModelEntry", "Setup", "label", "make_controller",

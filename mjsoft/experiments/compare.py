@@ -192,6 +192,7 @@ class RunResult:
     log: Path | None = None
 
     active: np.ndarray | None = None  # the segments the goal controls (None: all)
+    phi_goal: np.ndarray | None = None  # the goal's bending planes on a spatial arm
 
     @property
     def curvature_error(self) -> np.ndarray:
@@ -255,12 +256,13 @@ def run_controlled(spec: ArmSpec, controller: Controller, settings: RunSettings 
     goal_kappa = resolved.kappa if resolved.kappa is not None else np.full(spec.n_segments, np.nan)
     arm = PCCArm.from_spec(spec, bounded=False)
     mean_arc = arc.mean(0)
+    phi = resolved.phi  # the bending planes of a spatial arm's goal (None on planar arms)
     return RunResult(controller=name or controller.name, goal_index=goal_index, goal=resolved.goal,
                      kappa_goal=goal_kappa, kappa=kappa.mean(0), kappa_std=kappa.std(0), arc_length=mean_arc,
-                     tip=world_to_arm(spec, tip.mean(0)), tip_goal=arm.tip_position(goal_kappa),
-                     tip_goal_arc=arm.tip_position(goal_kappa, lengths=mean_arc), status=controller.status,
+                     tip=world_to_arm(spec, tip.mean(0)), tip_goal=arm.tip_position(goal_kappa, phi),
+                     tip_goal_arc=arm.tip_position(goal_kappa, phi, lengths=mean_arc), status=controller.status,
                      events=list(controller.events), log=None if writer is None else writer.path,
-                     active=resolved.active)
+                     active=resolved.active, phi_goal=phi)
 
 
 # --- the comparison -------------------------------------------------------------------------
@@ -412,7 +414,7 @@ def plot_compare(result: CompareResult, path: str | Path) -> Path:
         runs = [r for r in result.runs if r.goal_index == g]
         if not runs or not np.all(np.isfinite(runs[0].kappa_goal)):
             continue
-        line = arm.backbone(runs[0].kappa_goal)
+        line = arm.backbone(runs[0].kappa_goal, runs[0].phi_goal)
         ax_t.plot(line[:, 0] * 100, line[:, 2] * 100, color="0.8", lw=1, zorder=1)
         ax_t.scatter(runs[0].tip_goal[0] * 100, runs[0].tip_goal[2] * 100, marker="s", s=40, color="tab:orange",
                      zorder=3, label="expected tip (PCC, rest lengths)" if g == 0 else None)
