@@ -20,7 +20,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from mjsoft.build.generator import arm_mjspec
+from mjsoft.build.generator import arm_model_and_mjcf
 from mjsoft.experiments.sweeps import (
     SensorNoise,
     SweepProtocol,
@@ -124,12 +124,12 @@ def run_logged(job, root: str | None, spec: ArmSpec, simulate) -> JobResult:
     The job gives `id`, `relpath`, `config()`, `seed` and `compression`.
     """
     start, cpu = time.perf_counter(), time.process_time()
-    mjspec = arm_mjspec(spec)
-    model = mjspec.compile()
+    # The configuration's structure is built once per worker; each run's arm only writes its values in.
+    model, mjcf = arm_model_and_mjcf(spec)
     tmpdir = Path(root) / TMP_DIR if root is not None else Path(tempfile.mkdtemp(prefix="mjsoft-sweep-"))
     tmpdir.mkdir(parents=True, exist_ok=True)
     tmp = tmpdir / f"{job.id.replace('/', '__')}.{os.getpid()}.mcap"
-    writer = LogWriter(tmp, spec=spec, mjcf=mjspec.to_xml(), command="dataset", config=job.config(), seed=job.seed,
+    writer = LogWriter(tmp, spec=spec, mjcf=mjcf, command="dataset", config=job.config(), seed=job.seed,
                        compression=job.compression)
     samples, reason = None, ""
     # MuJoCo's warning text goes into the exclusion reason, not to the terminal and MUJOCO_LOG.TXT.

@@ -11,13 +11,19 @@ import time
 import mujoco
 import numpy as np
 
-from mjsoft.build.generator import add_welded_base, set_inertial
+from mjsoft.build.generator import (
+    add_fluid_off_geom,
+    add_mounted_base,
+    rigid_drag_boxes,
+    set_fluid_options,
+    set_inertial,
+)
 from mjsoft.build.layout import BodyLayout, Component, tube_inertia
 from mjsoft.experiments.hydro.reading import PeakReading, Trial, static_wrench
 from mjsoft.experiments.hydro.task import RigidArmSpec, StrokeTask
 from mjsoft.sim.arm_sim import check_stable
 from mjsoft.sim.rollout import CommandTable, Hold, rollout
-from mjsoft.sim.wrench import Wrench, weld_wrench
+from mjsoft.sim.wrench import Wrench, base_wrench
 from mjsoft.spec.arm import ArmSpec, SpecError, pointing_quat
 from mjsoft.spec.units import GRAVITY
 
@@ -39,7 +45,7 @@ def rigid_link_layout(rigid: RigidArmSpec) -> BodyLayout:
 
 
 def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) -> mujoco.MjSpec:
-    """A solid cylinder of the given mass hanging from a welded mount (the arms' base and sensor),
+    """A solid cylinder of the given mass hanging from a sprung mount (the arms' base and sensor),
     on a hinge whose rotation moves its tip along the stroke direction, driven by a stiff servo.
     In water it carries its buoyancy and, where `spec.medium.added_mass`, the strip-theory added
     mass, by the same rule as the soft arm's bodies."""
@@ -48,26 +54,24 @@ def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) ->
     m.compiler.degree = False
     opt = m.option
     opt.timestep = rigid.timestep
-    # Explicit integration (the model has no joint damping for Euler to treat implicitly): the
+    # Explicit integration (the link's hinge has no damping for Euler to treat implicitly): the
     # accelerations of the forward pass, which the wrench is read from, are the ones integrated.
     # With implicitfast the stiff servo damping would be integrated implicitly and the reading
     # would belong to a motion other than the one simulated (75 % off at a 30 Hz servo, 2 ms).
     opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
     opt.gravity = [0.0, 0.0, -GRAVITY] if spec.gravity else [0.0, 0.0, 0.0]
-    opt.density, opt.viscosity = spec.medium.density, spec.medium.viscosity
-    opt.wind = list(spec.medium.current)
+    set_fluid_options(opt, spec.medium)
     opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_CONTACT
     quat = pointing_quat(spec.base.pointing)
-    base = add_welded_base(m, RIGID_BASE, spec.base.position, quat, rigid.timestep)
-    # The base body is the mount flange: light and weightless, it only carries the hinge. A body
-    # without an ellipsoid geom would get MuJoCo's inertia-box fluid model (drag on a box the
-    # size of its inertia); a 1 mm ellipsoid keeps its fluid forces negligible instead.
+    base = add_mounted_base(m, RIGID_BASE, spec.base.position, quat, rigid.timestep)
+    # The base body is the mount flange: light and weightless, it only carries the hinge, and
+    # meets no water (mjsoft.build.generator.add_fluid_off_geom).
     base.explicitinertial = True
     base.mass, base.ipos, base.inertia = 1e-4, [0, 0, 0], [1e-9, 1e-9, 1e-9]
     base.gravcomp = 1.0
-    flange = base.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], mass=0.0, density=0.0,
-                           contype=0, conaffinity=0, rgba=[0.3, 0.3, 0.35, 1])
-    flange.fluid_ellipsoid = 1.0
+    base.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[0.001, 0, 0], mass=0.0, density=0.0,
+                  contype=0, conaffinity=0, rgba=[0.3, 0.3, 0.35, 1])
+    add_fluid_off_geom(base)
 
     r, length = rigid.diameter / 2, rigid.length
     link = base.add_body(name=RIGID_LINK, pos=[0, 0, 0])
@@ -77,15 +81,18 @@ def rigid_arm_mjspec(rigid: RigidArmSpec, spec: ArmSpec, strokes: StrokeTask) ->
     # Rotating by +theta about (arm axis x stroke direction) moves the tip towards +direction.
     axis = rot.reshape(3, 3).T @ np.cross(arm_axis, strokes.unit_vector)
     link.add_joint(name=RIGID_HINGE, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis))
-    set_inertial(link, rigid_link_layout(rigid), spec.medium, spec.gravity)
-    geom = link.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, length / 2, 0], pos=[0, 0, length / 2],
-                         mass=0.0, density=0.0, rgba=[0.5, 0.5, 0.55, 1])
-    geom.fluid_ellipsoid = 1.0
+    layout = rigid_link_layout(rigid)
+    boxes = rigid_drag_boxes(layout, spec.medium)
+    set_inertial(link, layout, spec.medium, spec.gravity, boxes)
+    link.add_geom(type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[r, length / 2, 0], pos=[0, 0, length / 2],
+                  mass=0.0, density=0.0, rgba=[0.5, 0.5, 0.55, 1])
+    if boxes:
+        add_fluid_off_geom(link)
     link.add_site(name="tip", pos=[0, 0, length])
     # Stiff servo (critically damped at servo_bandwidth about the pivot, for the inertia the link
     # carries, added mass included), with the reference velocity fed forward: the path is followed
     # closely and the wrench is that of the real motion.
-    inertia_pivot = link.fullinertia[0] + link.mass * (length / 2) ** 2
+    inertia_pivot = link.inertia[0] + link.mass * (length / 2) ** 2
     omega = 2 * math.pi * rigid.servo_bandwidth
     kp, kv = inertia_pivot * omega**2, 2 * inertia_pivot * omega
     pos = m.add_actuator(name="angle", target=RIGID_HINGE, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -114,7 +121,6 @@ class RigidArmSim:
         self.model = rigid_arm_mjspec(rigid, spec, strokes).compile()
         m = self.model
         self._base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, RIGID_BASE)
-        self._weld = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, "base_weld")
         self._hinge = m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, RIGID_HINGE)]
         self._tip = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "tip")
         self.mount = np.array(spec.base.position)
@@ -139,7 +145,7 @@ class RigidArmSim:
         check_stable(self.data, since)
 
     def base_wrench(self) -> Wrench:
-        return weld_wrench(self.model, self.data, self._weld, self._base, self.mount)
+        return base_wrench(self.model, self.data, self._base, self.mount)
 
     def tip_position(self) -> np.ndarray:
         return np.array(self.data.site_xpos[self._tip])
@@ -149,6 +155,19 @@ class RigidArmSim:
         self.data.qpos[self._hinge] = angle
         self.data.qvel[:] = 0.0
         rollout(self, Hold([angle, 0.0]), steps=int(round(seconds / self.model.opt.timestep)))
+
+    def free_swing(self, start: float, seconds: float) -> np.ndarray:
+        """Turn the servo off (for good: its gains are zeroed in this model), release the link at
+        rest at `start` and return the hinge angle after each step for `seconds`."""
+        m, d = self.model, self.data
+        m.actuator_gainprm[:] = m.actuator_biasprm[:] = 0.0
+        d.qpos[self._hinge], d.qvel[:] = start, 0.0
+        mujoco.mj_forward(m, d)
+        angles = np.empty(int(round(seconds / m.opt.timestep)))
+        for k in range(len(angles)):
+            mujoco.mj_step(m, d)
+            angles[k] = d.qpos[self._hinge]
+        return angles
 
 
 def rigid_path(amplitude: float, frequency: float, length: float, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
