@@ -47,7 +47,7 @@ from scipy.interpolate import PchipInterpolator
 from mjsoft.logs import DISPLAY_RATE, LogReader, LogWriter, Recorder
 from mjsoft.logs import messages as msg
 from mjsoft.logs.reader import LogError
-from mjsoft.logs.recorder import _segments_template, _vector_template  # the Recorder's encoders
+from mjsoft.logs.recorder import segments_template, vector_template  # the Recorder's encoders
 from mjsoft.mechanics.kinematics import world_to_arm
 from mjsoft.sim.arm_sim import ArmSim
 from mjsoft.sim.rollout import CommandTable, rollout
@@ -315,10 +315,10 @@ def write_samples(writer: LogWriter, r: _Readings) -> None:
     n, nu = r.command.shape
     nseg = r.curvature.shape[1]
     t = r.time[:, None]
-    pressures = _vector_template(msg.Pressures, "pressure", nu)
+    pressures = vector_template(msg.Pressures, "pressure", nu)
     columns = [pressures.encode_many(np.hstack([t, r.command])), pressures.encode_many(np.hstack([t, r.pressure])),
-               _segments_template(nseg).encode_many(np.hstack([t, r.curvature, r.arc_length, r.plane])),
-               _vector_template(msg.Position, "position", 3).encode_many(np.hstack([t, r.tip]))]
+               segments_template(nseg).encode_many(np.hstack([t, r.curvature, r.arc_length, r.plane])),
+               vector_template(msg.Position, "position", 3).encode_many(np.hstack([t, r.tip]))]
     topics = list(SAMPLE_TOPICS)
     writer.write_many(topics * n, [c[j] for j in range(n) for c in columns], np.repeat(r.time, len(topics)).tolist())
 

@@ -99,12 +99,14 @@ def model_digest(model: mujoco.MjModel) -> str:
 # Templates depend only on the shape of a model (names, counts), so one process building many
 # logs of the same arm (a dataset) builds each template once.
 @functools.lru_cache(maxsize=64)
-def _vector_template(cls, field: str, n: int) -> wire.Template:
+def vector_template(cls, field: str, n: int) -> wire.Template:
+    """The encoder of a message of one vector field (`field`, n values) after its time."""
     return wire.Template(lambda v, s, ns: cls(time=v[0], **{field: v[1:]}), n + 1)
 
 
 @functools.lru_cache(maxsize=64)
-def _segments_template(n: int) -> wire.Template:
+def segments_template(n: int) -> wire.Template:
+    """The encoder of a Segments message of n segments (curvature, arc length, bending plane)."""
     return wire.Template(lambda v, s, ns: msg.Segments(time=v[0], curvature=v[1:n + 1], arc_length=v[n + 1:2 * n + 1],
                                                          bending_plane=v[2 * n + 1:]), 3 * n + 1)
 
@@ -240,11 +242,11 @@ class Recorder:
         self._frames_written = time.perf_counter()
         self._transforms = TransformsTemplate(m)
         self._templates = {
-            "/actuators/command": _vector_template(msg.Pressures, "pressure", nu),
-            "/actuators/pressure": _vector_template(msg.Pressures, "pressure", nu),
+            "/actuators/command": vector_template(msg.Pressures, "pressure", nu),
+            "/actuators/pressure": vector_template(msg.Pressures, "pressure", nu),
             # the arm's actuators (a task's gripper actuator has no tendon)
-            "/actuators/length": _vector_template(msg.TendonLengths, "length", len(self._tendons)),
-            "/segments": _segments_template(nseg),
+            "/actuators/length": vector_template(msg.TendonLengths, "length", len(self._tendons)),
+            "/segments": segments_template(nseg),
             "/base/wrench": _wrench_template(),
             "/tip/pose": _pose_template(),
         }
