@@ -33,7 +33,7 @@ import numpy as np
 from mjsoft.logs import DISPLAY_RATE, LogReader, LogWriter, Recorder
 from mjsoft.logs import messages as msg
 from mjsoft.logs.reader import LogError
-from mjsoft.logs.recorder import _segments_template, _vector_template  # the Recorder's encoders
+from mjsoft.logs.recorder import segments_template, vector_template  # the Recorder's encoders
 from mjsoft.sim.arm_sim import ArmSim, SimulationUnstable, shapes_from_sites
 from mjsoft.sim.rollout import CommandTable, Hold, rollout
 from mjsoft.sim.schedules import Ramp
@@ -284,7 +284,7 @@ def write_samples(writer: LogWriter, s: SweepSamples) -> None:
         writer.channel(topic, cls)
     n, nu = s.command.shape
     t = s.time[:, None]
-    pressures, segments = _vector_template(msg.Pressures, "pressure", nu), _segments_template(s.curvature.shape[1])
+    pressures, segments = vector_template(msg.Pressures, "pressure", nu), segments_template(s.curvature.shape[1])
     columns = [pressures.encode_many(np.hstack([t, s.command])),
                pressures.encode_many(np.hstack([t, s.pressure])),
                pressures.encode_many(np.hstack([t, s.sensor])),
