@@ -31,7 +31,7 @@ examples:
   mjsoft experiment kinematics --json kinematics.json
   mjsoft experiment kinematics --trials 50 --search-epochs 60          # 003's trial count
   mjsoft compare compare-003 --controllers lstm-inverse:model=RUN/models/inverse:feedback=tip
-See docs/kinematics-learning.md.
+See docs/kinematics.md.
 """
 
 
@@ -55,7 +55,7 @@ def register(experiments) -> None:
     p.add_argument("--epochs", type=whole(1), default=None, metavar="N",
                    help="the most epochs of each final training (default 300)")
     p.add_argument("--maps", default=None, metavar="LIST",
-                   help="comma-separated maps to learn (default all four; tracking needs inverse)")
+                   help="comma-separated maps to learn (default all four; without inverse, no tracking)")
     p.add_argument("--gain", type=number(positive=True), default=None, metavar="G",
                    help="feedback: the fraction of the tip error added to the path offset per decision (default 0.5)")
     add_result_options(p)
@@ -91,5 +91,5 @@ def run(args) -> int:
         say(line)
     say(f"  {result['cpu_s']:.0f} s CPU, {result['wall_s']:.0f} s wall")
     write_results(result, out, args.json)
-    say(f"  {result['plot']}, {out / 'results.json'}")
+    say(f"  {result.get('plot', 'no plot')}, {out / 'results.json'}")
     return 0

@@ -18,7 +18,7 @@ what it does (mjsoft.experiments.pcc_networks, mjsoft.learning.pcc_networks):
 
 examples:
   mjsoft experiment pcc-networks --json pcc.json
-See docs/kinematics-learning.md.
+See docs/kinematics.md.
 """
 
 

@@ -256,8 +256,6 @@ def run_kinematics(task_path="003-trajectories", *, dataset: str | Path | None =
     for name in maps:
         if name not in MAPS:
             raise UsageError(f"--maps: {name!r} is not one of {', '.join(MAPS)}")
-    if "inverse" not in maps:
-        raise UsageError("--maps: tracking needs the inverse map")
     started, cpu = time.perf_counter(), time.process_time()
     task_file = resolve_task_path(task_path)
     task = load_task(task_file)
@@ -293,6 +291,11 @@ def run_kinematics(task_path="003-trajectories", *, dataset: str | Path | None =
         searches[name] = result
 
     spec = task.spec
+    base = {"task": task.name, "dataset": str(dataset), "run": str(out), "arm": spec.name, "models": models,
+            "targets": {"out_of_plane_rms_m": 0.005, "planar_rms_m": 0.003}, "paper": PAPER}
+    if "inverse" not in maps:  # the models alone: tracking needs the inverse map
+        return {**base, "tracking": None, "tracking_open_loop": None, "wall_s": time.perf_counter() - started,
+                "cpu_s": time.process_time() - cpu, "machine": machine_note()}
     profile = reachable_profile(spec, task.protocol.min_pressure, task.protocol.top(spec))
     references = reference_paths(profile, folder.interval, start=task.protocol.settle_time)
     runs = []
@@ -306,8 +309,7 @@ def run_kinematics(task_path="003-trajectories", *, dataset: str | Path | None =
     plot = plot_tracking(runs, out / "tracking.png", f"{spec.name}: the inverse model tracking 003's two paths")
     tracking = {r.reference.name: r.summary() for r in runs if r.mode == "feedback"}
     open_loop = {r.reference.name: r.summary() for r in runs if r.mode == "open-loop"}
-    return {"task": task.name, "dataset": str(dataset), "run": str(out), "arm": spec.name,
-            "tracking": tracking, "tracking_open_loop": open_loop,
+    return {**base, "tracking": tracking, "tracking_open_loop": open_loop,
             "tracking_controller": {"name": "lstm-inverse", "feedback": "tip", "gain": gain,
                                     "observation": "motion-capture tip marker: 120 Hz, 30 ms latency, 0.15 mm noise "
                                                    "(mjsoft.control.hardware)",
@@ -315,8 +317,7 @@ def run_kinematics(task_path="003-trajectories", *, dataset: str | Path | None =
             "references": {r.name: {"description": r.description, "points": len(r.path.points),
                                     "interval_s": r.path.interval} for r in references},
             "surface": {"r_max_m": float(profile.r[-1]), "direction_spread_m": profile.spread},
-            "models": models, "targets": {"out_of_plane_rms_m": 0.005, "planar_rms_m": 0.003},
-            "plot": str(plot), "paper": PAPER, "wall_s": time.perf_counter() - started,
+            "plot": str(plot), "wall_s": time.perf_counter() - started,
             "cpu_s": time.process_time() - cpu, "machine": machine_note()}
 
 
@@ -338,6 +339,8 @@ def summary_lines(result: dict) -> list[str]:
         paper = f"{p['lstm_layers']} x {p['lstm_units'][0]}; {p['dense']}"
         lines.append(f"{name:<20s} {arch:<38s} {m['learning_rate']:8.1e} {m['parameters']:>7d} {err:<34s} {paper}")
     lines.append("")
+    if result["tracking"] is None:
+        return lines + ["no tracking: the inverse map was not among --maps"]
     lines.append(f"{'tracking':<14s} {'open loop RMS / max (mm)':>26s} {'feedback RMS / max (mm)':>26s} {'target':>8s}")
     for name, target in (("planar", 3.0), ("out_of_plane", 5.0)):
         o, f = result["tracking_open_loop"][name], result["tracking"][name]
