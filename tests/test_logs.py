@@ -301,11 +301,11 @@ def test_scene_of_a_model_logged_again_is_the_same_message(tmp_path):
 def test_frame_records_are_the_templates_messages():
     """A whole frame's records at once are the records of each template's messages, one by one."""
     from mjsoft.logs.frames import FrameRecords
-    from mjsoft.logs.recorder import _pose_template, _vector_template
+    from mjsoft.logs.recorder import _pose_template, vector_template
     from mjsoft.logs.writer import message_records
 
-    templates = [_vector_template(msg.Pressures, "pressure", 3), _pose_template(),
-                 _vector_template(msg.TendonLengths, "length", 1)]
+    templates = [vector_template(msg.Pressures, "pressure", 3), _pose_template(),
+                 vector_template(msg.TendonLengths, "length", 1)]
     records = FrameRecords([3, 1, 2], templates)
     rng = np.random.default_rng(5)
     # Timestamps of every varint length, 0 s included, out of order, and zero values.

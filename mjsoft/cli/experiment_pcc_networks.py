@@ -18,6 +18,7 @@ what it does (mjsoft.experiments.pcc_networks, mjsoft.learning.pcc_networks):
 
 examples:
   mjsoft experiment pcc-networks --json pcc.json
+  mjsoft experiment pcc-networks --epochs 150 --json pcc.json     # a shorter budget
 See docs/kinematics.md.
 """
 
@@ -31,6 +32,8 @@ def register(experiments) -> None:
                                epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--out", type=Path, metavar="DIR", help="run folder (default runs/pcc-networks-seedS)")
     p.add_argument("--seed", type=whole(0), default=0, help="data, split and training seed (default 0)")
+    p.add_argument("--epochs", type=whole(1), default=500, metavar="N",
+                   help="epochs of each network (default 500, 002's; fewer for a short budget)")
     add_result_options(p, workers=False)
     p.set_defaults(func=run)
 
@@ -41,7 +44,7 @@ def run(args) -> int:
     if args.json is not None:
         check_output_path(args.json, "--json")
     out = check_output_dir(args.out or Path("runs") / f"pcc-networks-seed{args.seed}", "--out")
-    result = run_pcc_networks(out, seed=args.seed, progress=not args.no_progress, echo=note)
+    result = run_pcc_networks(out, seed=args.seed, epochs=args.epochs, progress=not args.no_progress, echo=note)
     say("002 Table IV: (r, phi) -> (X, Y) of a two-link PCC manipulator, test split")
     say(table_iv(result))
     say(f"  {result['cpu_s']:.1f} s CPU, {result['wall_s']:.1f} s wall")

@@ -11,6 +11,7 @@ figures.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -26,20 +27,25 @@ PAPER = [
 HIDDEN = (4, 8)
 
 
-def run_pcc_networks(out: Path, seed: int = 0, progress: bool = True, echo=print) -> dict:
-    """Train the four networks of Table IV (or resume them) and collect their test figures."""
+def run_pcc_networks(out: Path, seed: int = 0, epochs: int = OPTIONS.epochs, progress: bool = True,
+                     echo=print) -> dict:
+    """Train the four networks of Table IV (or resume them) and collect their test figures.
+    `epochs`: 002's 500 unless a budget asks for fewer."""
+    if epochs < 1:
+        raise ValueError(f"epochs: must be >= 1, got {epochs}")
     started, cpu = time.perf_counter(), time.process_time()
+    options = dataclasses.replace(OPTIONS, epochs=epochs, patience=epochs)
     data = make_data(seed)
     rows = []
     for hidden in HIDDEN:
         for split in SPLITS:
             echo(f"pcc-networks: {hidden} nodes, {split}")
             rows.append(train_network(data, hidden, split, out / f"hidden{hidden}-{split}", seed=seed,
-                                      progress=progress))
+                                      options=options, progress=progress))
     return {"rows": rows, "paper": PAPER, "seed": seed,
             "data": {"samples": SAMPLES, "link_m": LINK, "links": 2, "r_range_m": list(R_RANGE),
                      "inputs": ["r (m)", "phi = s / r (rad)"], "outputs": ["X (m, lateral)", "Y (m, along the arm)"]},
-            "training": {"epochs": OPTIONS.epochs, "batch_size": OPTIONS.batch_size,
+            "training": {"epochs": epochs, "paper_epochs": OPTIONS.epochs, "batch_size": OPTIONS.batch_size,
                          "learning_rate": OPTIONS.learning_rate, "l2": L2, "kept": OPTIONS.keep},
             "units": {"mse": "outputs scaled to [0, 1] over the training split", "mae": "likewise",
                       "mse_m2": "m^2", "mae_m": "m"},
