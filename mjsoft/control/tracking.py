@@ -32,7 +32,7 @@ from mjsoft.control.hardware import Hardware, Readings, Sensors
 from mjsoft.control.safety import bound, safe_command
 from mjsoft.errors import UsageError
 from mjsoft.mechanics.kinematics import PCCArm
-from mjsoft.sim.rollout import Policy, ratings
+from mjsoft.sim.rollout import Policy, command_bounds
 from mjsoft.spec.arm import ArmSpec
 
 FEEDBACK = ("none", "tip")
@@ -134,7 +134,7 @@ class InverseTracker(Policy):
     def reset(self, sim) -> None:
         if self.path is None:
             raise UsageError(f"{self.name}: no path or goal set")
-        self.ratings = ratings(sim)
+        self.ratings = command_bounds(sim).high
         self.sensors = Sensors(sim, self.hardware, False, self.seed, tip=self.feedback == "tip")
         self._t0 = sim.time
         self._step = sim.model.opt.timestep
