@@ -118,6 +118,24 @@ _TOP = ("kind", "name", "description", "medium", "seed", "split", "configuration
 KINDS = ("sweeps", "trajectories")
 
 
+def parse_split(raw, splits: tuple[str, ...], units: str) -> dict[str, int]:
+    """A task's [split] table: a count >= 0 per split in `splits`, at least one of them > 0."""
+    if not isinstance(raw, dict):
+        raise SpecError(f"split: expected a table, got {raw!r}")
+    for key in raw:
+        if key not in splits:
+            raise SpecError(f"split.{key}: unknown split (known: {', '.join(splits)})")
+    split = {}
+    for key in splits:
+        value = raw.get(key, 0)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise SpecError(f"split.{key}: must be an integer >= 0, got {value!r}")
+        split[key] = value
+    if not any(split.values()):
+        raise SpecError(f"split: no {units} (give {' and/or '.join(splits)} > 0)")
+    return split
+
+
 def load_task(path: str | Path):
     """Read a dataset task file (a path, or the name of a shipped one: "smoke", "experiment1").
     A file with kind = "trajectories" is a trajectory task (mjsoft.datasets.trajectories), any
@@ -153,20 +171,7 @@ def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> Data
     if medium is not None and medium not in MEDIA:
         raise SpecError(f"medium: must be one of {', '.join(MEDIA)}, got {medium!r}")
 
-    split_raw = data.get("split", {})
-    if not isinstance(split_raw, dict):
-        raise SpecError(f"split: expected a table, got {split_raw!r}")
-    for key in split_raw:
-        if key not in SPLITS:
-            raise SpecError(f"split.{key}: unknown split (known: {', '.join(SPLITS)})")
-    split = {}
-    for key in SPLITS:
-        value = split_raw.get(key, 0)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise SpecError(f"split.{key}: must be an integer >= 0, got {value!r}")
-        split[key] = value
-    if not any(split.values()):
-        raise SpecError("split: no sweeps (give train and/or validation > 0)")
+    split = parse_split(data.get("split", {}), SPLITS, "sweeps")
 
     raw_configs = data.get("configurations")
     if not isinstance(raw_configs, list) or not raw_configs:

@@ -39,7 +39,7 @@ import numpy as np
 
 from mjsoft.datasets.arrays import write_npz
 from mjsoft.datasets.jobs import JobResult, load_logged, run_logged, stable_key
-from mjsoft.datasets.task import LogOptions
+from mjsoft.datasets.task import LogOptions, parse_split
 from mjsoft.experiments.log_budget import LogBudget, budget, measure_log_rate
 from mjsoft.experiments.trajectories import (
     TrajectoryNoise,
@@ -106,20 +106,7 @@ def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> Traj
         if medium not in MEDIA:
             raise SpecError(f"medium: must be one of {', '.join(MEDIA)}, got {medium!r}")
         spec = spec.replace(medium=MediumSpec.named(medium))
-    split_raw = data.get("split", {})
-    if not isinstance(split_raw, dict):
-        raise SpecError(f"split: expected a table, got {split_raw!r}")
-    for key in split_raw:
-        if key not in SPLITS:
-            raise SpecError(f"split.{key}: unknown split (known: {', '.join(SPLITS)})")
-    split = {}
-    for key in SPLITS:
-        value = split_raw.get(key, 0)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise SpecError(f"split.{key}: must be an integer >= 0, got {value!r}")
-        split[key] = value
-    if not any(split.values()):
-        raise SpecError("split: no trajectories (give train, validation and/or test > 0)")
+    split = parse_split(data.get("split", {}), SPLITS, "trajectories")
     protocol = from_table(TrajectoryProtocol, data.get("protocol", {}), "protocol")
     protocol.check(spec)
     description = data.get("description", "")
