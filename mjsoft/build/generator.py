@@ -11,6 +11,8 @@ What each element stands for:
 - the elastomer's passive force -EA e of every actuator, and the body's EI, EA -> joint stiffness
   (EA n / d on the slide, EA sum(x^2) / d on a hinge, + EI / d): the same energy as a spring per
   actuator and interval, since the actuators sit symmetrically about the centre line;
+- an inextensible backbone (003's arm) -> no axial slide (the tendons then run over the hinges
+  only), the rod's EI / d on the hinges;
 - water -> drag boxes: weightless proxy bodies whose inertia box makes MuJoCo's inertia-box fluid
   model give each wetted body its cross-flow drag and skin friction (mjsoft.build.fluid), the tip
   payload MuJoCo's ellipsoid model with a sphere's drag; buoyancy as body gravcomp (the fluid
@@ -208,6 +210,7 @@ def joint_coefficients(seg: SegmentSpec) -> tuple[np.ndarray, np.ndarray]:
     A hinge about y by b shortens a fibre at x by x b, one about x by a lengthens a fibre at y by
     y a: (n_actuators, joints per interval), joint order as mjsoft.build.names.joint_names. Also
     returns the joint stiffness per unit EA / d that the actuators' passive force gives each joint.
+    An inextensible segment (a backbone) has no slide: its column is left out.
     """
     xy = actuator_xy(seg)
     ones = np.ones(len(xy))
@@ -215,6 +218,8 @@ def joint_coefficients(seg: SegmentSpec) -> tuple[np.ndarray, np.ndarray]:
         coef = np.stack([ones, -xy[:, 0]], axis=1)
     else:
         coef = np.stack([ones, xy[:, 1], -xy[:, 0]], axis=1)
+    if not seg.extensible:
+        coef = coef[:, 1:]
     # Energy 1/2 (EA / d) sum_k (coef_k . q)^2 = 1/2 (EA / d) q^T (C^T C) q; C^T C is diagonal for
     # actuators placed symmetrically about the centre line (two at +-x, or three at 120 degrees).
     return coef, np.sum(coef**2, axis=0)
@@ -225,7 +230,8 @@ def joint_values(spec: ArmSpec, lay: BodyLayout) -> list[tuple[str, int, list[fl
     seg_index = lay.segment
     seg = spec.segments[seg_index]
     index = lay.stations[0].plate  # interval between plates index-1 and index
-    names = joint_names(seg_index, index, seg.layout)
+    names = joint_names(seg_index, index, seg.layout, axial=seg.extensible)
+    bends = len(names) - 1 if seg.extensible else len(names)
     d = seg.plate_spacing
     _, per_joint = joint_coefficients(seg)
     # The actuators' elastomer: a spring of stiffness EA / d per actuator and interval, on the
@@ -235,12 +241,18 @@ def joint_values(spec: ArmSpec, lay: BodyLayout) -> list[tuple[str, int, list[fl
     k = seg.actuator.passive_stiffness / d
     stiffness = k * per_joint
     damping = stiffness * seg.actuator.damping_time
+    slides = 1 if seg.extensible else 0
     if seg.body is not None:
-        body_stiffness = np.array([seg.body.axial_stiffness] + [seg.body.bending_stiffness] * (len(names) - 1)) / d
+        body_stiffness = np.array([seg.body.axial_stiffness] * slides + [seg.body.bending_stiffness] * bends) / d
         stiffness = stiffness + body_stiffness
         damping = damping + body_stiffness * seg.body.damping_time
-    axes = [[0, 0, 1], [0, 1, 0]] if seg.layout == "planar" else [[0, 0, 1], [1, 0, 0], [0, 1, 0]]
-    kinds = [mujoco.mjtJoint.mjJNT_SLIDE] + [mujoco.mjtJoint.mjJNT_HINGE] * (len(names) - 1)
+    if seg.backbone is not None:
+        # An inextensible rod: no slide at all (a stiff one would only shorten the time step).
+        rod = seg.backbone.bending_stiffness / d
+        stiffness = stiffness + rod
+        damping = damping + rod * seg.backbone.damping_time
+    axes = [[0, 0, 1]] * slides + ([[0, 1, 0]] if seg.layout == "planar" else [[1, 0, 0], [0, 1, 0]])
+    kinds = [mujoco.mjtJoint.mjJNT_SLIDE] * slides + [mujoco.mjtJoint.mjJNT_HINGE] * bends
     return [(name, kind, axis, float(kj), float(cj))
             for name, kind, axis, kj, cj in zip(names, kinds, axes, stiffness, damping)]
 
@@ -254,6 +266,9 @@ def hull_of(spec: ArmSpec) -> Hull:
             lengths[key] = lengths.get(key, 0.0) + seg.length + seg.dead_length
         else:
             key = round(seg.actuator.outer_diameter, 9)
+            lengths[key] = max(lengths.get(key, 0.0), seg.length)
+        if seg.backbone is not None:
+            key = round(seg.backbone.diameter, 9)
             lengths[key] = max(lengths.get(key, 0.0), seg.length)
     med = spec.medium
     return Hull(Medium(med.density, med.viscosity, med.reference_speed), lengths)
@@ -402,7 +417,7 @@ class GeomValue:
 
 def geom_values(spec: ArmSpec, lay: BodyLayout, hull: Hull | None) -> list[GeomValue]:
     """The geoms of a body in order: one per shaped component (body frame)."""
-    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "dead": DEAD_RGBA, "tip": DEAD_RGBA}
+    colours = {"plate": PLATE_RGBA, "body": BODY_RGBA, "backbone": DEAD_RGBA, "dead": DEAD_RGBA, "tip": DEAD_RGBA}
     out = []
     for comp in lay.components:
         if comp.shape == "none":
@@ -467,7 +482,7 @@ def _add_tendons_and_actuators(m: mujoco.MjSpec, spec: ArmSpec) -> None:
             rgba = ACTUATOR_RGBA[k % len(ACTUATOR_RGBA)]
             tendon = m.add_tendon(name=pressure_tendon_name(i, k), rgba=list(rgba))
             for j in range(1, seg.plates):
-                for name, c in zip(joint_names(i, j, seg.layout), coef[k]):
+                for name, c in zip(joint_names(i, j, seg.layout, axial=seg.extensible), coef[k]):
                     tendon.wrap_joint(name, float(c))
             actuator = m.add_actuator(name=actuator_name(i, k), target=pressure_tendon_name(i, k),
                                       trntype=mujoco.mjtTrn.mjTRN_TENDON)

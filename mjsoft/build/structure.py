@@ -44,6 +44,7 @@ VALUE_FIELDS = {
                  "sheath_linear_density", "fitting_mass"),
     "plate": ("density",),
     "body": ("density", "bending_stiffness", "axial_stiffness", "damping_time"),
+    "backbone": ("density", "bending_stiffness", "damping_time"),
     "segment": ("actuator_offset",),
     "tip": ("mass",),
 }
@@ -88,7 +89,7 @@ def structure_key(spec: ArmSpec) -> str:
     """A hash of everything in a spec but VALUE_FIELDS: arms with equal keys share a structure."""
     data = spec_to_dict(spec)
     for seg in data["segments"]:
-        for table in ("actuator", "plate", "body"):
+        for table in ("actuator", "plate", "body", "backbone"):
             for name in VALUE_FIELDS[table]:
                 seg.get(table, {}).pop(name, None)
         for name in VALUE_FIELDS["segment"]:

@@ -115,21 +115,54 @@ class DatasetTask:
         }
 
 
-_TOP = ("name", "description", "medium", "seed", "split", "configurations", "protocol", "variation", "noise",
-        "log", "stitch")
+_TOP = ("kind", "name", "description", "medium", "seed", "split", "configurations", "protocol", "variation",
+        "noise", "log", "stitch")
+KINDS = ("sweeps", "trajectories")
 
 
-def load_task(path: str | Path) -> DatasetTask:
+def parse_split(raw, splits: tuple[str, ...], units: str) -> dict[str, int]:
+    """A task's [split] table: a count >= 0 per split in `splits`, at least one of them > 0."""
+    if not isinstance(raw, dict):
+        raise SpecError(f"split: expected a table, got {raw!r}")
+    for key in raw:
+        if key not in splits:
+            raise SpecError(f"split.{key}: unknown split (known: {', '.join(splits)})")
+    split = {}
+    for key in splits:
+        value = raw.get(key, 0)
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise SpecError(f"split.{key}: must be an integer >= 0, got {value!r}")
+        split[key] = value
+    if not any(split.values()):
+        raise SpecError(f"split: no {units} (give {' and/or '.join(splits)} > 0)")
+    return split
+
+
+def load_task(path: str | Path):
     """Read a dataset task file (a path, or the name of a shipped one: "smoke", "experiment1").
-    Errors name the file and the field."""
+    A file with kind = "trajectories" is a trajectory task (mjsoft.datasets.trajectories), any
+    other a sweep task. Errors name the file and the field."""
     path = resolve_task_path(path)
-    return load_toml(path, lambda data: task_from_dict(data, base=path.parent, source=str(path)), "task")
+
+    def build(data: dict):
+        kind = data.get("kind", "sweeps")
+        if kind not in KINDS:
+            raise SpecError(f"kind: must be one of {', '.join(KINDS)}, got {kind!r}")
+        if kind == "trajectories":
+            from mjsoft.datasets.trajectories import task_from_dict as trajectory_task
+
+            return trajectory_task(data, base=path.parent, source=str(path))
+        return task_from_dict(data, base=path.parent, source=str(path))
+
+    return load_toml(path, build, "task")
 
 
 def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> DatasetTask:
     for key in data:
         if key not in _TOP:
             raise SpecError(f"{key}: unknown field (known: {', '.join(_TOP)})")
+    if data.get("kind", "sweeps") != "sweeps":
+        raise SpecError(f"kind: a sweep task says kind = 'sweeps' or nothing, got {data.get('kind')!r}")
     name = data.get("name")
     if not isinstance(name, str) or not name:
         raise SpecError("name: missing (a non-empty string)")
@@ -140,20 +173,7 @@ def task_from_dict(data: dict, base: Path = Path("."), source: str = "") -> Data
     if medium is not None and medium not in MEDIA:
         raise SpecError(f"medium: must be one of {', '.join(MEDIA)}, got {medium!r}")
 
-    split_raw = data.get("split", {})
-    if not isinstance(split_raw, dict):
-        raise SpecError(f"split: expected a table, got {split_raw!r}")
-    for key in split_raw:
-        if key not in SPLITS:
-            raise SpecError(f"split.{key}: unknown split (known: {', '.join(SPLITS)})")
-    split = {}
-    for key in SPLITS:
-        value = split_raw.get(key, 0)
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            raise SpecError(f"split.{key}: must be an integer >= 0, got {value!r}")
-        split[key] = value
-    if not any(split.values()):
-        raise SpecError("split: no sweeps (give train and/or validation > 0)")
+    split = parse_split(data.get("split", {}), SPLITS, "sweeps")
 
     raw_configs = data.get("configurations")
     if not isinstance(raw_configs, list) or not raw_configs:

@@ -58,6 +58,8 @@ _MESSAGES = {
     # close). `row` is the index of the row it describes; `reason` says why it was written.
     "MjKeyframe": [("time", _DOUBLE, False), ("spec", _INT, False), ("state", _DOUBLE, True),
                    ("reason", _STRING, False), ("row", _INT, False)],
+    # A point (m) at one instant: the tip in the arm frame (mjsoft.experiments.trajectories).
+    "Position": [("time", _DOUBLE, False), ("position", _DOUBLE, True)],
 }
 
 
@@ -88,3 +90,4 @@ StrainGauges = _CLASSES["StrainGauges"]
 MjState = _CLASSES["MjState"]
 MjStateBlock = _CLASSES["MjStateBlock"]
 MjKeyframe = _CLASSES["MjKeyframe"]
+Position = _CLASSES["Position"]
