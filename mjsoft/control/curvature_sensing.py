@@ -39,10 +39,10 @@ import numpy as np
 
 from mjsoft.build.layout import actuator_xy
 from mjsoft.errors import UsageError
-from mjsoft.experiments.sweeps import SensorNoise
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
 from mjsoft.sim.rollout import CommandTable, rollout
 from mjsoft.sim.schedules import Ramp
+from mjsoft.sim.sensor_noise import SensorNoise
 from mjsoft.sim.strain_gauges import GaugeUnits, StrainGauges, StrainGaugeSpec
 from mjsoft.spec.arm import ArmSpec, quantity, validate
 

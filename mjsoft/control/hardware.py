@@ -31,9 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjsoft.experiments.sweeps import SensorNoise
 from mjsoft.mechanics.kinematics import world_to_arm
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
+from mjsoft.sim.sensor_noise import SensorNoise
 from mjsoft.spec.arm import SpecError, from_table, quantity, validate
 from mjsoft.spec.units import PSI
 

@@ -38,6 +38,7 @@ from mjsoft.logs.recorder import segments_template, vector_template  # the Recor
 from mjsoft.sim.arm_sim import ArmSim, SimulationUnstable, shapes_from_sites
 from mjsoft.sim.rollout import CommandTable, Hold, rollout
 from mjsoft.sim.schedules import Ramp
+from mjsoft.sim.sensor_noise import NO_NOISE, SensorNoise
 from mjsoft.spec.arm import ArmSpec, SpecError, quantity
 from mjsoft.spec.units import PSI
 
@@ -96,26 +97,6 @@ class SweepProtocol:
             if self.peak > rating:
                 raise SpecError(f"protocol.peak: {self.peak:g} Pa ({self.peak / PSI:.4g} psi) is above the "
                                 f"{rating:g} Pa ({rating / PSI:.4g} psi) rating of segment {i} of {spec.name}")
-
-
-@dataclass(frozen=True)
-class SensorNoise:
-    """Measurement noise: motion-capture markers and pressure sensors (001 eq. 8)."""
-
-    marker: float = quantity("length", ">=0", 0.15e-3, doc="std of each marker coordinate (motion capture)")
-    pressure: float = quantity("pressure", ">=0", 250.0, doc="std of a pressure reading (white)")
-    pressure_offset: float = quantity("pressure", ">=0", 350.0,
-                                      doc="half-width of a per-sweep, per-sensor uniform offset (the mu of eq. 8)")
-
-    def __post_init__(self):
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not (number and np.isfinite(value) and value >= 0):
-                raise SpecError(f"noise.{f.name}: must be a number >= 0, got {value!r}")
-
-
-NO_NOISE = SensorNoise(0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
