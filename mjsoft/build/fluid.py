@@ -262,7 +262,7 @@ class Hull:
 
 def component_areas(comp, hull: Hull) -> list[DragAreas]:
     """Drag areas of one layout component (mjsoft.build.layout.Component); long cylinders in pieces."""
-    if comp.shape == "cylinder" and comp.kind in ("tube", "body", "dead"):
+    if comp.shape == "cylinder" and comp.kind in ("tube", "backbone", "body", "dead"):
         radius, length = comp.size
         n = max(1, math.ceil(length / MAX_PIECE - 1e-9))
         piece = length / n

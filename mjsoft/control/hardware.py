@@ -31,8 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from mjsoft.experiments.sweeps import SensorNoise
+from mjsoft.mechanics.kinematics import world_to_arm
 from mjsoft.sim.arm_sim import ArmSim, shapes_from_sites
+from mjsoft.sim.sensor_noise import SensorNoise
 from mjsoft.spec.arm import SpecError, from_table, quantity, validate
 from mjsoft.spec.units import PSI
 
@@ -86,10 +87,12 @@ class Readings:
     newest motion-capture frame that has reached the controller (1/m per segment, signed on
     planar segments), or the newest estimate from the arm's strain gauges for a controller
     that reads those, None for a controller without a curvature sensor or before the first
-    frame arrives; curvature_time: when that frame was captured (s). held: the actual pressure
-    of every actuator, which a closed valve keeps: the valve board's (mjsoft.control.valves) way
-    to express "hold" to the simulator, never read by a control law. gauges: the strain gauges'
-    newest dR/R0 (model order), for the log, when the curvature comes from them.
+    frame arrives; curvature_time: when that frame was captured (s); tip: the motion-capture
+    frame's tip marker (m, arm frame) for a controller that tracks the tip (None otherwise).
+    held: the actual pressure of every actuator, which a closed valve keeps: the valve board's
+    (mjsoft.control.valves) way to express "hold" to the simulator, never read by a control law.
+    gauges: the strain gauges' newest dR/R0 (model order), for the log, when the curvature comes
+    from them.
     """
 
     time: float
@@ -97,6 +100,7 @@ class Readings:
     held: np.ndarray
     curvature: np.ndarray | None = None
     curvature_time: float | None = None
+    tip: np.ndarray | None = None  # the tip marker of the mocap frame (m, arm frame), when captured
     gauges: np.ndarray | None = None
 
 
@@ -121,15 +125,21 @@ class MotionCapture:
     in 25. The newest frame at least `latency` old is the one delivered; its curvature is fitted
     (mjsoft.sim.arm_sim.shapes_from_sites, the datasets' fit; arc lengths are not needed) only
     when it is delivered.
+
+    With `tip`, each frame also holds a marker on the tip (jittered alike, from a generator of
+    its own so the plate markers' draws are those of a capture without it), delivered with the
+    frame as `tip` (m, arm frame; None before the first frame arrives).
     """
 
-    def __init__(self, sim: ArmSim, hardware: Hardware, rng: np.random.Generator):
+    def __init__(self, sim: ArmSim, hardware: Hardware, rng: np.random.Generator, tip: bool = False):
         self.sim, self.rng = sim, rng
         self.period, self.latency = 1.0 / hardware.capture_rate, hardware.capture_latency
         self.marker = hardware.noise.marker
-        self._frames: deque = deque()  # (capture time, markers, first-plate frames), oldest first
+        self._frames: deque = deque()  # (capture time, markers, first-plate frames, tip), oldest first
         self._next = 0.0
         self._delivered: tuple[float, np.ndarray] | None = None
+        self._tip_rng = rng.spawn(1)[0] if tip else None
+        self.tip: np.ndarray | None = None
 
     def observe(self, time: float) -> tuple[float, np.ndarray] | None:
         """Capture a frame if one is due; (capture time, curvature) of the newest delivered frame."""
@@ -137,33 +147,39 @@ class MotionCapture:
             d = self.sim.data
             markers = d.site_xpos[self.sim.marker_sites]
             markers = markers + self.rng.standard_normal(markers.shape) * self.marker
-            self._frames.append((time, markers, d.site_xmat[self.sim.first_marker_sites].copy()))
+            tip = None
+            if self._tip_rng is not None:
+                tip = self.sim.tip_pose()[0] + self._tip_rng.standard_normal(3) * self.marker
+            self._frames.append((time, markers, d.site_xmat[self.sim.first_marker_sites].copy(), tip))
             self._next = (np.floor(time / self.period + _EPS) + 1.0) * self.period
         newest = None
         while self._frames and self._frames[0][0] + self.latency <= time + _EPS:
             newest = self._frames.popleft()
         if newest is not None:
-            captured, markers, frames = newest
+            captured, markers, frames, tip = newest
             self._delivered = (captured, shapes_from_sites(self.sim.spec, markers, frames, arc_lengths=False).curvature)
+            if tip is not None:
+                self.tip = world_to_arm(self.sim.spec, tip)
         return self._delivered
 
 
 class Sensors:
     """The sensors of one controlled run: pressures always, and a curvature sensor when asked for.
 
-    mocap: motion capture (`MotionCapture`). curvature: instead, a factory (sim, rng) -> any
-    sensor with MotionCapture's `observe(time)` (the arm's own strain gauges:
-    mjsoft.control.curvature_sensing.GaugeCurvature); its `readings`, if it has them, are kept
-    on the Readings as `gauges`. Each sensor draws from its own child of `seed`.
+    mocap: motion capture (`MotionCapture`); `tip`: motion capture with a tip marker (delivered
+    as Readings.tip, its curvature the one read). curvature: instead, a
+    factory (sim, rng) -> any sensor with MotionCapture's `observe(time)` (the arm's own strain
+    gauges: mjsoft.control.curvature_sensing.GaugeCurvature); its `readings`, if it has them,
+    are kept on the Readings as `gauges`. Each sensor draws from its own child of `seed`.
     """
 
-    def __init__(self, sim: ArmSim, hardware: Hardware, mocap: bool, seed, curvature=None):
-        if mocap and curvature is not None:
+    def __init__(self, sim: ArmSim, hardware: Hardware, mocap: bool, seed, curvature=None, tip: bool = False):
+        if (mocap or tip) and curvature is not None:
             raise ValueError("Sensors: motion capture or another curvature sensor, not both")
         pressure_rng, mocap_rng, curvature_rng = np.random.default_rng(seed).spawn(3)
         self.sim = sim
         self.pressures = PressureSensors(hardware.noise, sim.n_actuators, pressure_rng)
-        self.mocap = MotionCapture(sim, hardware, mocap_rng) if mocap else None
+        self.mocap = MotionCapture(sim, hardware, mocap_rng, tip=tip) if mocap or tip else None
         self.curvature = curvature(sim, curvature_rng) if curvature is not None else self.mocap
 
     def read(self) -> Readings:
@@ -174,7 +190,8 @@ class Sensors:
         gauges = getattr(self.curvature, "readings", None) if self.curvature is not self.mocap else None
         return Readings(time=t, pressure=self.pressures.read(actual), held=actual,
                         curvature=None if frame is None else frame[1],
-                        curvature_time=None if frame is None else frame[0], gauges=gauges)
+                        curvature_time=None if frame is None else frame[0], gauges=gauges,
+                        tip=None if self.mocap is None else self.mocap.tip)
 
 
 __all__ = ["DATASET_NOISE", "Hardware", "MotionCapture", "PressureSensors", "Readings", "Sensors"]

@@ -30,7 +30,7 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
     m, d = sim.model, sim.data
     replay = Replay(reader, model=m, data=d)
     columns: dict[str, list] = {name: [] for name in ("time", "sites", "mats", "mount", "base_mat", "base_pos",
-                                                      "length", "tip", "tip_quat", "ctrl", "act")}
+                                                      "length", "routes", "tip", "tip_quat", "ctrl", "act")}
     quat = np.empty(4)
     for _ in replay.rows(start, end):
         sim.refresh(force=True)
@@ -39,18 +39,22 @@ def derive(reader: LogReader, start: float | None = None, end: float | None = No
         for name, value in (("time", d.time), ("sites", d.site_xpos[sim.marker_sites]),
                             ("mats", d.site_xmat[sim.first_marker_sites]), ("mount", sim.mount_generalized_force()),
                             ("base_mat", d.xmat[sim.base_body]), ("base_pos", d.xpos[sim.base_body]),
-                            ("length", sim.tendon_lengths()), ("tip", position), ("tip_quat", quat),
+                            ("length", sim.tendon_lengths()), ("routes", d.site_xpos[sim.routing_sites]),
+                            ("tip", position), ("tip_quat", quat),
                             ("ctrl", d.ctrl), ("act", d.act)):
             columns[name].append(np.array(value))
     n = len(columns["time"])
     shapes_of = {"sites": (len(sim.marker_sites), 3), "mats": (len(sim.first_marker_sites), 9), "mount": (6,),
-                 "base_mat": (9,), "base_pos": (3,), "length": (len(sim.tendon_ids),), "tip": (3,), "tip_quat": (4,),
-                 "ctrl": (m.nu,), "act": (m.na,)}
+                 "base_mat": (9,), "base_pos": (3,), "length": (len(sim.tendon_ids),),
+                 "routes": (len(sim.routing_sites), 3), "tip": (3,), "tip_quat": (4,), "ctrl": (m.nu,), "act": (m.na,)}
     c = {name: (np.array(values, dtype=float).reshape((n,) + shapes_of.get(name, ())))
          for name, values in columns.items()}
     time = c["time"]
     shapes = shapes_from_sites(spec, c["sites"], c["mats"])
     force, torque = mount_wrench(c["mount"], c["base_mat"], c["base_pos"], sim.mount)
+    # as ArmSim.base_wrench: the buoyancy of the actuators' inflation
+    lift, moment = sim.inflation.wrench(c["length"] - sim.rest_lengths, c["routes"], sim.mount)
+    force, torque = force + lift, torque + moment
     tip, tip_quat = c["tip"], c["tip_quat"]
     out = {
         "/actuators/command": {"time": time, "pressure": c["ctrl"]},

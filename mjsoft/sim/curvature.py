@@ -107,7 +107,10 @@ def spatial_curvature(points_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     # In-plane axes: u along the chord, w = normal x u.
     chord = pts[..., -1, :] - pts[..., 0, :]
     u = chord / np.maximum(np.linalg.norm(chord, axis=-1, keepdims=True), 1e-15)
-    w = np.cross(normal, u)
+    # normal x u, written out: np.cross costs more than the rest of an instant's fit (bit for bit the same)
+    w = np.stack([normal[..., 1] * u[..., 2] - normal[..., 2] * u[..., 1],
+                  normal[..., 2] * u[..., 0] - normal[..., 0] * u[..., 2],
+                  normal[..., 0] * u[..., 1] - normal[..., 1] * u[..., 0]], axis=-1)
     coords = np.stack([np.einsum("...ni,...i->...n", centred, u), np.einsum("...ni,...i->...n", centred, w)], -1)
     kappa = circle_curvature_2d(coords)
     # A constant-curvature arc leaving along z ends tilted towards its bending direction, so the
@@ -144,3 +147,14 @@ def segment_shapes(points: list[np.ndarray], layouts: list[str],
         if arc_lengths:
             arc[..., members] = arc_length(stacked, np.abs(kappa))
     return curvature, arc if arc_lengths else None, plane
+
+
+def fibre_length(fibre: np.ndarray, centre: np.ndarray, centre_arc: np.ndarray) -> np.ndarray:
+    """Length of a fibre of a bent segment (an actuator along its routing points), from the
+    points it passes on each plate (..., n, 3), the plate centres (..., n, 3) and the arc length
+    of the centre line (e.g. from segment_shapes): the arc times the ratio of the two polylines,
+    exact for an arc, since chords and arcs scale alike with the radius."""
+    def polyline(points):
+        return np.sum(np.linalg.norm(np.diff(points, axis=-2), axis=-1), axis=-1)
+
+    return np.asarray(centre_arc) * polyline(np.asarray(fibre)) / polyline(np.asarray(centre))
