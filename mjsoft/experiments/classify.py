@@ -58,6 +58,18 @@ def default_folders(task_path, seed: int | None = None) -> tuple[Path, Path]:
     return Path("datasets") / f"{task.name}-seed{seed}-{key}", Path("runs") / f"classify-{task.name}-{key}"
 
 
+def experiment_inputs(task_path, seed: int | None, dataset: str | Path | None, trials: int):
+    """(task file, task, seed, dataset folder, default run folder) of an Experiment 1 run: the
+    task's seed and the dataset identity's folders where none are given."""
+    if trials < 1:
+        raise UsageError(f"--trials: must be >= 1, got {trials}")
+    task_file = resolve_task_path(task_path)
+    task = load_task(task_file)
+    seed = task.seed if seed is None else seed
+    default_dataset, default_out = default_folders(task_file, seed)
+    return task_file, task, seed, Path(dataset) if dataset is not None else default_dataset, default_out
+
+
 def ensure_dataset(task, seed: int, folder: Path, workers: int | None, progress: bool, echo) -> Path:
     """Reuse a complete dataset of this identity in `folder`, or build (resume) it there."""
     ident_hash = identity_hash(identity(task, seed))
@@ -89,13 +101,7 @@ def run_classification(task_path="experiment1", *, dataset: str | Path | None = 
                        stitched: int = DEFAULT_STITCHED, options: dict[str, TrainingOptions] | None = None,
                        progress: bool = True, echo=print) -> dict:
     """Experiment 1 (module docstring). Returns the JSON-able result (see `result_json`)."""
-    if trials < 1:
-        raise UsageError(f"--trials: must be >= 1, got {trials}")
-    task_file = resolve_task_path(task_path)
-    task = load_task(task_file)
-    seed = task.seed if seed is None else seed
-    default_dataset, default_out = default_folders(task_file, seed)
-    dataset = Path(dataset) if dataset is not None else default_dataset
+    task_file, task, seed, dataset, default_out = experiment_inputs(task_path, seed, dataset, trials)
     out = Path(out) if out is not None else default_out
     ensure_dataset(task, seed, dataset, workers, progress, echo)
 

@@ -201,8 +201,8 @@ def run_gauge_classification(task_path="experiment1", *, dataset: str | Path | N
     with `training_seed`)."""
     from mjsoft.experiments.classify import (
         PAPER,
-        default_folders,
         ensure_dataset,
+        experiment_inputs,
         machine_note,
         trial_jobs,
     )
@@ -211,13 +211,7 @@ def run_gauge_classification(task_path="experiment1", *, dataset: str | Path | N
     from mjsoft.learning.metrics import confusion_matrix, precision_recall
     from mjsoft.learning.plots import plot_confusions
 
-    if trials < 1:
-        raise UsageError(f"--trials: must be >= 1, got {trials}")
-    task_file = resolve_task_path(task_path)
-    task = load_task(task_file)
-    seed = task.seed if seed is None else seed
-    default_dataset, mocap_run = default_folders(task_file, seed)
-    dataset = Path(dataset) if dataset is not None else default_dataset
+    task_file, task, seed, dataset, mocap_run = experiment_inputs(task_path, seed, dataset, trials)
     out = Path(out) if out is not None else default_folder(task_file, seed, gauge, units_seed)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
